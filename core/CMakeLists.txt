@@ -1,0 +1,17 @@
+# The core engine. Sub-components are static libraries; `onsac` (cli/) links them into the one
+# executable, and plugins see only the SDK headers in include/onsac/.
+
+# The plugin SDK: the only headers a plugin includes.
+add_library(onsac_sdk INTERFACE)
+add_library(onsac::sdk ALIAS onsac_sdk)
+target_include_directories(onsac_sdk INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(onsac_sdk INTERFACE cxx_std_20)
+set_target_properties(onsac_sdk PROPERTIES EXPORT_NAME sdk)
+install(TARGETS onsac_sdk EXPORT onsacTargets)
+
+add_subdirectory(config)
+add_subdirectory(plugin_host)
+add_subdirectory(nn)
+add_subdirectory(cli)

@@ -1,0 +1,3 @@
+add_subdirectory(sgd)
+add_subdirectory(adam)
+add_subdirectory(rmsprop)
