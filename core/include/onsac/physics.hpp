@@ -1,19 +1,47 @@
 // The physics contract: what an `environment` (physics engine) plugin implements.
 //
 // One Physics object is one loaded model plus its mutable simulation state (MuJoCo's mjModel +
-// mjData pair behind one handle). Everything is expressed in MuJoCo's conventions so that tasks are
-// written once for every engine:
-//   - qpos: hinge/slide joint values; a free joint is (x, y, z, qw, qx, qy, qz);
-//   - qvel: hinge/slide rates; a free joint is (world linear velocity, body-local angular velocity);
-//   - world frame z up, gravity along -z unless the model says otherwise; SI units; radians.
-// Joints, actuators, bodies and sites are found by name; indices returned by the *_index functions
-// are this object's own and are only meaningful with it.
+// mjData pair behind one handle). It knows nothing about tasks: observation, reward, termination
+// and reset distributions live in the core (core/env) and are written once against this interface.
 //
-// Optional quantities (contact forces, cinert, cvel, actuator forces, ...) are capabilities: the
-// caller looks each one up by name once with quantity(), gets -1 if the engine lacks it, and reads it
-// by id in the hot loop. A task lists what it needs and the core reports every missing name at load.
+// Conventions (every engine reports its state in MuJoCo's, so tasks are written once):
+//   - qpos: hinge/slide joint values; a free joint is (x, y, z, qw, qx, qy, qz), a ball joint is
+//     (qw, qx, qy, qz);
+//   - qvel: hinge/slide rates; a free joint is (linear velocity in the world frame, angular
+//   velocity
+//     in the body-local frame), a ball joint is the body-local angular velocity;
+//   - world frame z up, gravity as the model says (info().gravity); SI units; radians;
+//   - spatial 6-vectors are [rotational(3); translational(3)].
 //
-// Only fundamental types, raw pointers and the plain structs below cross the boundary.
+// Names, not indices: joints, actuators, bodies, sites and tendons are found by name with the
+// *_index functions; the index they return is this object's own and only meaningful with it. Body 0
+// is the world body. Per-joint addresses (joint_qpos_address, joint_dof_address) locate a joint's
+// entries in qpos/qvel, so a task never assumes an engine's ordering.
+//
+// Optional quantities are capabilities: the caller looks each up by name once with quantity(),
+// gets -1 when the engine cannot provide it, and reads it by id in the hot loop. The env asks for
+// every quantity its task needs when it is built and reports all missing names at once. The names
+// and layouts (MuJoCo's) are:
+//   "cfrc_ext"        nbody x 6  external (contact) spatial force on each body, [torque; force],
+//                                at the subtree COM of the body's root, world-aligned axes
+//   "cinert"          nbody x 10 [Ixx Iyy Izz Ixy Ixz Iyz m*cx m*cy m*cz m] in the same frame
+//   "cvel"            nbody x 6  spatial velocity [angular; linear] in the same frame
+//   "subtree_com"     nbody x 3  centre of mass of each body's subtree, world frame
+//   "qfrc_actuator"   nv         generalised actuator force
+//   "qfrc_constraint" nv         generalised constraint force
+//   "ten_length"      ntendon    tendon lengths
+//   "ten_velocity"    ntendon    tendon velocities
+// A plugin lists the names it provides in its capabilities string (onsac_plugin_info).
+//
+// Freshness of derived quantities: after step(), qpos, qvel and time are post-integration; body
+// poses, site positions and the optional quantities follow the engine's native semantics. For
+// MuJoCo these are exactly Gymnasium's: the values of the last internal forward evaluation of the
+// last substep (stale by up to one substep, see core/env/README.md); an engine whose step leaves
+// everything consistent reports the current state. After reset() everything is current.
+//
+// Only fundamental types, raw pointers and the plain structs below cross the boundary; every
+// virtual is noexcept. Errors are reported at creation (the plugin's factory throws, the SDK turns
+// that into a message for the host).
 #pragma once
 
 #include <onsac/visibility.hpp>
@@ -25,24 +53,26 @@ namespace onsac {
 
 enum class JointType : std::int32_t { kFree = 0, kBall = 1, kSlide = 2, kHinge = 3 };
 
-// Sizes of the loaded model; immutable after load.
+// Sizes and global options of the loaded model; immutable after load.
 struct ModelInfo {
-  std::int32_t nq = 0;      // generalised coordinates
-  std::int32_t nv = 0;      // degrees of freedom
-  std::int32_t nu = 0;      // actuators
-  std::int32_t nbody = 0;   // bodies, including the world body 0
-  std::int32_t njoint = 0;  // joints
-  std::int32_t nsite = 0;   // sites
-  double timestep = 0.0;    // seconds per substep
+  std::int32_t nq = 0;       // generalised coordinates
+  std::int32_t nv = 0;       // degrees of freedom
+  std::int32_t nu = 0;       // actuators (controls)
+  std::int32_t nbody = 0;    // bodies, including the world body 0
+  std::int32_t njoint = 0;   // joints
+  std::int32_t nsite = 0;    // sites
+  std::int32_t ntendon = 0;  // tendons
+  std::int32_t reserved = 0;
+  double timestep = 0.0;  // seconds per substep
   double gravity[3] = {0.0, 0.0, 0.0};
 };
 
-// World-frame pose and velocity of one body, as MuJoCo reports them after a forward pass.
+// World-frame pose and velocity of one body.
 struct BodyState {
-  double pos[3];     // body frame origin (xpos)
+  double pos[3];     // body frame origin (MuJoCo xpos)
   double quat[4];    // body orientation (w, x, y, z) (xquat)
   double com[3];     // centre of mass (xipos)
-  double linvel[3];  // linear velocity of the body origin, world frame
+  double linvel[3];  // linear velocity of the body frame origin, world frame
   double angvel[3];  // angular velocity, world frame
 };
 
@@ -52,29 +82,41 @@ class ONSAC_INTERFACE Physics {
 
   // ---- model (immutable) ----
   virtual const ModelInfo& info() const noexcept = 0;
-  // -1 when absent.
+  // Index of the named element, or -1 when the model has none of that name.
   virtual std::int32_t joint_index(const char* name) const noexcept = 0;
   virtual std::int32_t actuator_index(const char* name) const noexcept = 0;
   virtual std::int32_t body_index(const char* name) const noexcept = 0;
   virtual std::int32_t site_index(const char* name) const noexcept = 0;
+  virtual std::int32_t tendon_index(const char* name) const noexcept = 0;
+  // Name of an element by index ("" when unnamed), for messages and observation layouts. The
+  // pointer stays valid as long as this object.
+  virtual const char* joint_name(std::int32_t joint) const noexcept = 0;
+  virtual const char* actuator_name(std::int32_t actuator) const noexcept = 0;
+  virtual const char* body_name(std::int32_t body) const noexcept = 0;
   virtual JointType joint_type(std::int32_t joint) const noexcept = 0;
   virtual std::int32_t joint_qpos_address(std::int32_t joint) const noexcept = 0;
   virtual std::int32_t joint_dof_address(std::int32_t joint) const noexcept = 0;
-  virtual void actuator_ctrl_range(std::int32_t actuator, double* low, double* high) const noexcept = 0;
+  // The control range of an actuator; (-inf, inf) when it is not limited.
+  virtual void actuator_ctrl_range(std::int32_t actuator, double* low,
+                                   double* high) const noexcept = 0;
   virtual double body_mass(std::int32_t body) const noexcept = 0;
-  // The model's reference configuration (MuJoCo's qpos0), nq values.
+  // The model's reference configuration (MuJoCo's qpos0: joint `ref` values, free-joint body
+  // poses), nq values. Reset distributions are centred on it.
   virtual void initial_qpos(double* out) const noexcept = 0;
 
   // ---- state ----
-  // Sets qpos (nq) and qvel (nv), zeroes time, controls and warm starts, and brings every derived
-  // quantity up to date with that state (MuJoCo: mj_resetData + mj_forward).
+  // Sets qpos (nq) and qvel (nv), zeroes time, controls and solver warm starts, and brings every
+  // derived quantity up to date with that state (MuJoCo: mj_resetData, copy, mj_forward). A
+  // non-unit free-joint quaternion is stored as given; the engine normalises where it must.
   virtual void reset(const double* qpos, const double* qvel) noexcept = 0;
-  // nu controls, applied from the next step on. Values outside ctrlrange are clamped by the engine
-  // for the dynamics only.
+  // nu controls, applied from the next step on and kept as given: values outside ctrlrange are
+  // clamped by the engine for the dynamics only.
   virtual void set_controls(const double* ctrl) noexcept = 0;
-  // Advances `substeps` timesteps. Derived quantities afterwards follow the engine's native
-  // semantics (for MuJoCo: Gymnasium's, see docs/architecture.md). Returns false if the state
-  // became non-finite.
+  // The controls as last set (nu values, unclamped).
+  virtual void controls(double* out) const noexcept = 0;
+  // Advances `substeps` timesteps with the current controls. Returns false if the engine detected
+  // an instability during these substeps (MuJoCo: a bad qpos/qvel/qacc warning, after which
+  // MuJoCo itself resets the state).
   virtual bool step(std::int32_t substeps) noexcept = 0;
   virtual double time() const noexcept = 0;
   virtual void qpos(double* out) const noexcept = 0;  // nq
@@ -83,12 +125,13 @@ class ONSAC_INTERFACE Physics {
   virtual void site_position(std::int32_t site, double* out3) const noexcept = 0;
 
   // ---- optional quantities (capabilities) ----
-  // Id of a named optional quantity ("cfrc_ext", "cinert", "cvel", "qfrc_actuator",
-  // "qfrc_constraint", "subtree_com", ...), or -1 if this engine does not provide it. Looking a
-  // quantity up may enable its computation (e.g. MuJoCo's mj_rnePostConstraint after a step).
+  // Id of a named optional quantity (see the list at the top), or -1 if this engine does not
+  // provide it. Looking a quantity up may enable its computation on every later step (MuJoCo: one
+  // mj_rnePostConstraint after the substeps, for cfrc_ext).
   virtual std::int32_t quantity(const char* name) noexcept = 0;
-  // Number of doubles the quantity holds (e.g. nbody * 6 for cfrc_ext).
+  // Number of doubles the quantity holds (e.g. nbody * 6 for cfrc_ext); 0 for an invalid id.
   virtual std::size_t quantity_size(std::int32_t id) const noexcept = 0;
+  // Copies quantity_size(id) doubles.
   virtual void read_quantity(std::int32_t id, double* out) const noexcept = 0;
 
  protected:
