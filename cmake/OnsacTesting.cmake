@@ -6,7 +6,7 @@ function(onsac_add_gtest target)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES;LABELS" ${ARGN})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_LIBRARIES} GTest::gtest GTest::gtest_main onsac::warnings)
-  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin/tests")
+  # Test executables sit beside onsac in bin/, so <exe>/../plugins finds the build tree's plugins.
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST
     PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "ONSAC_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()

@@ -1,1 +1,1 @@
-# (being written)
+# Cross-component tests. Unit tests live beside their component (core/*/test, plugins/*/*/test).

@@ -14,9 +14,9 @@ namespace onsac::cli {
 
 // Documented exit codes of every subcommand.
 enum ExitCode : int {
-  kSuccess = 0,      // the job did what was asked
-  kRunFailure = 1,   // the job started but failed (NaN, I/O error, simulator error, ...)
-  kUsageError = 2,   // bad command line or configuration; nothing was run
+  kSuccess = 0,     // the job did what was asked
+  kRunFailure = 1,  // the job started but failed (NaN, I/O error, simulator error, ...)
+  kUsageError = 2,  // bad command line or configuration; nothing was run
 };
 
 using Action = std::function<int()>;

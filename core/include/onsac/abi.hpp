@@ -1,11 +1,11 @@
-// What one side of the plugin boundary sees of the ABI: the compiler identity and the layout of every
-// exchanged structure. Inline on purpose: the host and each plugin evaluate it with their own
+// What one side of the plugin boundary sees of the ABI: the compiler identity and the layout of
+// every exchanged structure. Inline on purpose: the host and each plugin evaluate it with their own
 // compiler and headers, and the handshake compares the two.
 #pragma once
 
+#include <onsac/plugin.h>
 #include <onsac/optimizer.hpp>
 #include <onsac/physics.hpp>
-#include <onsac/plugin.h>
 
 #include <array>
 #include <cstddef>
@@ -56,8 +56,8 @@ constexpr std::array<onsac_layout, ONSAC_LAYOUT_COUNT> layouts() {
 
 constexpr const char* layout_name(int id) {
   constexpr const char* names[ONSAC_LAYOUT_COUNT] = {
-      "onsac_plugin_info",  "onsac_param_spec",  "onsac_param_value", "onsac_create_request",
-      "onsac::Optimizer",   "onsac::Physics",    "onsac::BodyState",  "onsac::ModelInfo"};
+      "onsac_plugin_info", "onsac_param_spec", "onsac_param_value", "onsac_create_request",
+      "onsac::Optimizer",  "onsac::Physics",   "onsac::BodyState",  "onsac::ModelInfo"};
   return (id >= 0 && id < ONSAC_LAYOUT_COUNT) ? names[id] : "?";
 }
 

@@ -15,8 +15,10 @@
 //
 // Names, not indices: joints, actuators, bodies, sites and tendons are found by name with the
 // *_index functions; the index they return is this object's own and only meaningful with it. Body 0
-// is the world body. Per-joint addresses (joint_qpos_address, joint_dof_address) locate a joint's
-// entries in qpos/qvel, so a task never assumes an engine's ordering.
+// is the world body, and bodies are numbered in the model file's document order (so per-body arrays
+// such as cfrc_ext have the same row order on every engine, unnamed bodies included). Per-joint
+// addresses (joint_qpos_address, joint_dof_address) locate a joint's entries in qpos/qvel, so a
+// task never assumes an engine's ordering.
 //
 // Optional quantities are capabilities: the caller looks each up by name once with quantity(),
 // gets -1 when the engine cannot provide it, and reads it by id in the hot loop. The env asks for
@@ -94,6 +96,9 @@ class ONSAC_INTERFACE Physics {
   virtual const char* actuator_name(std::int32_t actuator) const noexcept = 0;
   virtual const char* body_name(std::int32_t body) const noexcept = 0;
   virtual JointType joint_type(std::int32_t joint) const noexcept = 0;
+  // The joint an actuator drives, or -1 when its transmission is not a joint (tendon, site, ...).
+  // Tasks identify their actions by the driven joints' names, since actuators are often unnamed.
+  virtual std::int32_t actuator_joint(std::int32_t actuator) const noexcept = 0;
   virtual std::int32_t joint_qpos_address(std::int32_t joint) const noexcept = 0;
   virtual std::int32_t joint_dof_address(std::int32_t joint) const noexcept = 0;
   // The control range of an actuator; (-inf, inf) when it is not limited.

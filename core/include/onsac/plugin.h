@@ -83,10 +83,10 @@ typedef enum onsac_layout_id {
   ONSAC_LAYOUT_PARAM_SPEC,
   ONSAC_LAYOUT_PARAM_VALUE,
   ONSAC_LAYOUT_CREATE_REQUEST,
-  ONSAC_LAYOUT_OPTIMIZER, /* onsac::Optimizer (vtable probe)               */
-  ONSAC_LAYOUT_PHYSICS,   /* onsac::Physics (vtable probe)                 */
-  ONSAC_LAYOUT_BODY_STATE,  /* onsac::BodyState                            */
-  ONSAC_LAYOUT_MODEL_INFO,  /* onsac::ModelInfo                            */
+  ONSAC_LAYOUT_OPTIMIZER,  /* onsac::Optimizer (vtable probe)               */
+  ONSAC_LAYOUT_PHYSICS,    /* onsac::Physics (vtable probe)                 */
+  ONSAC_LAYOUT_BODY_STATE, /* onsac::BodyState                            */
+  ONSAC_LAYOUT_MODEL_INFO, /* onsac::ModelInfo                            */
   ONSAC_LAYOUT_COUNT
 } onsac_layout_id;
 
@@ -104,7 +104,8 @@ typedef struct onsac_plugin_info {
   const onsac_param_spec* params;
   size_t param_count;
   /* Builds the object (an onsac::Optimizer* or onsac::Physics*, returned as void*). On failure
-   * returns NULL and writes a message (NUL-terminated, at most error_capacity bytes). Never throws. */
+   * returns NULL and writes a message (NUL-terminated, at most error_capacity bytes). Never throws.
+   */
   void* (*create)(const onsac_create_request* request, char* error, size_t error_capacity);
   /* Destroys an object made by create(). Runs the plugin's own destructor and operator delete. */
   void (*destroy)(void* object);

@@ -13,8 +13,8 @@
 // host, so no exception crosses the boundary.
 #pragma once
 
-#include <onsac/abi.hpp>
 #include <onsac/plugin.h>
+#include <onsac/abi.hpp>
 #include <onsac/visibility.hpp>
 
 #include <cmath>
@@ -46,13 +46,19 @@ constexpr onsac_param_spec float_param(const char* name, double def, double lo, 
 }
 constexpr onsac_param_spec int_param(const char* name, int64_t def, int64_t lo, int64_t hi,
                                      const char* doc) {
-  return onsac_param_spec{name,    ONSAC_PARAM_INT,        0u, static_cast<double>(def),
-                          nullptr, static_cast<double>(lo), static_cast<double>(hi), nullptr,
+  return onsac_param_spec{name,
+                          ONSAC_PARAM_INT,
+                          0u,
+                          static_cast<double>(def),
+                          nullptr,
+                          static_cast<double>(lo),
+                          static_cast<double>(hi),
+                          nullptr,
                           doc};
 }
 constexpr onsac_param_spec bool_param(const char* name, bool def, const char* doc) {
-  return onsac_param_spec{name, ONSAC_PARAM_BOOL, 0u, def ? 1.0 : 0.0, nullptr, 0.0, 1.0, nullptr,
-                          doc};
+  return onsac_param_spec{name, ONSAC_PARAM_BOOL, 0u, def ? 1.0 : 0.0, nullptr, 0.0,
+                          1.0,  nullptr,          doc};
 }
 // `choices`: allowed values separated by '|', or nullptr for any string.
 constexpr onsac_param_spec string_param(const char* name, const char* def, const char* choices,
@@ -81,7 +87,8 @@ class Request {
     for (size_t i = 0; i < r_.param_count; ++i) {
       const onsac_param_value& v = r_.params[i];
       if (v.name && name == v.name) {
-        if (v.type != type) throw std::logic_error("parameter '" + std::string(name) + "' has another type");
+        if (v.type != type)
+          throw std::logic_error("parameter '" + std::string(name) + "' has another type");
         return v;
       }
     }
@@ -152,16 +159,16 @@ onsac_plugin_info make_info(const char* name, const char* version, const char* d
 
 // Defines the plugin's C entry point. PARAMS is an array of onsac_param_spec (use
 // ONSAC_NO_PARAMS for none); FACTORY is `std::unique_ptr<INTERFACE> f(const onsac::sdk::Request&)`.
-#define ONSAC_PLUGIN(INTERFACE, NAME, VERSION, DESCRIPTION, CAPABILITIES, PARAMS, FACTORY)   \
-  extern "C" ONSAC_EXPORT const onsac_plugin_info* onsac_plugin_entry(void) {                \
+#define ONSAC_PLUGIN(INTERFACE, NAME, VERSION, DESCRIPTION, CAPABILITIES, PARAMS, FACTORY)     \
+  extern "C" ONSAC_EXPORT const onsac_plugin_info* onsac_plugin_entry(void) {                  \
     static const onsac_plugin_info info = ::onsac::sdk::detail::make_info<INTERFACE, FACTORY>( \
-        NAME, VERSION, DESCRIPTION, CAPABILITIES, PARAMS);                                    \
-    return &info;                                                                             \
+        NAME, VERSION, DESCRIPTION, CAPABILITIES, PARAMS);                                     \
+    return &info;                                                                              \
   }
 
 #define ONSAC_PLUGIN_NO_PARAMS(INTERFACE, NAME, VERSION, DESCRIPTION, CAPABILITIES, FACTORY)     \
-  extern "C" ONSAC_EXPORT const onsac_plugin_info* onsac_plugin_entry(void) {                   \
-    static const onsac_plugin_info info = ::onsac::sdk::detail::make_info<INTERFACE, FACTORY>(    \
+  extern "C" ONSAC_EXPORT const onsac_plugin_info* onsac_plugin_entry(void) {                    \
+    static const onsac_plugin_info info = ::onsac::sdk::detail::make_info<INTERFACE, FACTORY>(   \
         NAME, VERSION, DESCRIPTION, CAPABILITIES, static_cast<const onsac_param_spec*>(nullptr), \
         0);                                                                                      \
     return &info;                                                                                \

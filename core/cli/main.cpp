@@ -1,0 +1,37 @@
+// onsac: the command-line entry point. Every subcommand is registered from its own cmd_<name>.cpp;
+// see command.hpp for the contract and the exit codes.
+#include "command.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+namespace onsac::cli {
+void register_plugins(CLI::App& app, Action& action);
+}
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "onsac: on-policy soft actor-critic with physics engines and optimizers as plugins.\n"
+      "Exit codes: 0 success, 1 run failure, 2 usage or configuration error."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "onsac " ONSAC_VERSION);
+
+  onsac::cli::Action action;
+  onsac::cli::register_plugins(app, action);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? onsac::cli::kSuccess : onsac::cli::kUsageError;
+  }
+  if (!action) return onsac::cli::kUsageError;
+  try {
+    return action();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "onsac: error: %s\n", e.what());
+    return onsac::cli::kRunFailure;
+  }
+}

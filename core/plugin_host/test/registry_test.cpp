@@ -1,0 +1,167 @@
+#include <onsac/optimizer.hpp>
+#include <onsac/plugin_host/registry.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace onsac::host {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kRoot = ONSAC_TEST_PLUGIN_ROOT;
+
+const Rejection* rejection_of(const PluginRegistry& r, const std::string& filename) {
+  for (const auto& x : r.rejected())
+    if (x.file.filename() == filename) return &x;
+  return nullptr;
+}
+
+onsac_param_value value(const char* name, double x) {
+  return onsac_param_value{name, ONSAC_PARAM_FLOAT, x, 0, nullptr};
+}
+onsac_param_value flag(const char* name, bool b) {
+  return onsac_param_value{name, ONSAC_PARAM_BOOL, b ? 1.0 : 0.0, 0, nullptr};
+}
+
+TEST(PluginRegistry, MixedDirectoryKeepsTheGoodPluginAndExplainsTheOthers) {
+  PluginRegistry reg({{kRoot / "mixed", "test"}});
+  ASSERT_EQ(reg.plugins().size(), 1u);
+  const PluginDescriptor& d = reg.plugins()[0];
+  EXPECT_EQ(d.name, "fixture-sgd");
+  EXPECT_EQ(d.kind, static_cast<uint32_t>(ONSAC_PLUGIN_OPTIMIZER));
+  EXPECT_EQ(d.version, "0.3.1");
+  EXPECT_EQ(d.capabilities, (std::vector<std::string>{"flat", "test"}));
+  ASSERT_EQ(d.params.size(), 2u);
+  EXPECT_STREQ(d.params[0].name, "learning_rate");
+
+  ASSERT_EQ(reg.rejected().size(), 3u);
+  const Rejection* abi = rejection_of(reg, "onsac_fixture_abi_mismatch.so");
+  ASSERT_NE(abi, nullptr);
+  EXPECT_NE(abi->reason.find("plugin ABI version mismatch"), std::string::npos) << abi->reason;
+  EXPECT_NE(abi->reason.find("version " + std::to_string(ONSAC_PLUGIN_ABI_VERSION + 1)),
+            std::string::npos)
+      << abi->reason;
+  EXPECT_NE(abi->reason.find("speaks version " + std::to_string(ONSAC_PLUGIN_ABI_VERSION)),
+            std::string::npos)
+      << abi->reason;
+
+  const Rejection* lib = rejection_of(reg, "onsac_fixture_not_a_plugin.so");
+  ASSERT_NE(lib, nullptr);
+  EXPECT_NE(lib->reason.find("exports no 'onsac_plugin_entry'"), std::string::npos) << lib->reason;
+
+  const Rejection* garbage = rejection_of(reg, "garbage.so");
+  ASSERT_NE(garbage, nullptr);
+  EXPECT_NE(garbage->reason.find("cannot be loaded"), std::string::npos) << garbage->reason;
+}
+
+TEST(PluginRegistry, CompilerLayoutAndParameterMismatchesAreRefused) {
+  PluginRegistry reg({{kRoot / "bad", "test"}});
+  EXPECT_TRUE(reg.plugins().empty());
+  const Rejection* compiler = rejection_of(reg, "onsac_fixture_tampered_2.so");
+  ASSERT_NE(compiler, nullptr);
+  EXPECT_NE(compiler->reason.find("compiler mismatch"), std::string::npos);
+  EXPECT_NE(compiler->reason.find("gcc 4.8.5"), std::string::npos);
+  EXPECT_NE(compiler->reason.find(ONSAC_COMPILER_ID), std::string::npos);
+
+  const Rejection* layout = rejection_of(reg, "onsac_fixture_tampered_3.so");
+  ASSERT_NE(layout, nullptr);
+  EXPECT_NE(layout->reason.find("layout mismatch of onsac::Optimizer"), std::string::npos);
+  const std::string host_size = std::to_string(sizeof(onsac::Optimizer)) + " bytes";
+  const std::string plugin_size = std::to_string(sizeof(onsac::Optimizer) + 8) + " bytes";
+  EXPECT_NE(layout->reason.find("plugin " + plugin_size), std::string::npos) << layout->reason;
+  EXPECT_NE(layout->reason.find("host " + host_size), std::string::npos) << layout->reason;
+
+  const Rejection* params = rejection_of(reg, "onsac_fixture_tampered_4.so");
+  ASSERT_NE(params, nullptr);
+  EXPECT_NE(params->reason.find("outside its own range"), std::string::npos) << params->reason;
+}
+
+TEST(PluginRegistry, FirstInSearchOrderWinsAndLaterOnesAreShadowed) {
+  PluginRegistry reg({{kRoot / "shadow", "first"}, {kRoot / "mixed", "second"}});
+  const PluginDescriptor& d = reg.find(ONSAC_PLUGIN_OPTIMIZER, "fixture-sgd");
+  EXPECT_EQ(d.file.parent_path().filename(), "shadow");
+  const Rejection* shadowed = rejection_of(reg, "onsac_fixture_good.so");
+  ASSERT_NE(shadowed, nullptr);
+  EXPECT_NE(shadowed->reason.find("shadowed"), std::string::npos);
+}
+
+TEST(PluginRegistry, UnknownNameGivesSuggestionAndSearchPath) {
+  PluginRegistry reg({{kRoot / "mixed", "test"}});
+  try {
+    reg.find(ONSAC_PLUGIN_OPTIMIZER, "fixture-sdg");
+    FAIL() << "expected PluginError";
+  } catch (const PluginError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("no optimizer plugin named 'fixture-sdg'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("did you mean 'fixture-sgd'?"), std::string::npos) << msg;
+    EXPECT_NE(msg.find((kRoot / "mixed").string()), std::string::npos) << msg;
+    EXPECT_NE(msg.find("ONSAC_PLUGIN_PATH"), std::string::npos) << msg;
+  }
+  EXPECT_THROW(reg.find(ONSAC_PLUGIN_ENVIRONMENT, "fixture-sgd"), PluginError);
+}
+
+TEST(PluginRegistry, CreatedObjectWorksAndOutlivesTheRegistry) {
+  std::shared_ptr<Optimizer> opt;
+  {
+    PluginRegistry reg({{kRoot / "mixed", "test"}});
+    const auto& d = reg.find(ONSAC_PLUGIN_OPTIMIZER, "fixture-sgd");
+    const onsac_param_value params[] = {value("learning_rate", 0.5), flag("fail", false)};
+    onsac_create_request req{params, 2, 3, nullptr};
+    opt = create<Optimizer>(d, req);
+  }  // registry gone; the object's deleter still holds the library
+  ASSERT_EQ(opt->size(), 3u);
+  float p[3] = {1.0f, 2.0f, 3.0f};
+  const float g[3] = {1.0f, -2.0f, 0.0f};
+  opt->step(p, g);
+  EXPECT_FLOAT_EQ(p[0], 0.5f);
+  EXPECT_FLOAT_EQ(p[1], 3.0f);
+  EXPECT_FLOAT_EQ(p[2], 3.0f);
+  EXPECT_EQ(opt->step_count(), 1u);
+  EXPECT_DOUBLE_EQ(opt->learning_rate(), 0.5);
+  opt.reset();  // runs the plugin's destroy() while the library is mapped
+}
+
+TEST(PluginRegistry, FactoryErrorsAndWrongKindAreReportedNotThrownAcross) {
+  PluginRegistry reg({{kRoot / "mixed", "test"}});
+  const auto& d = reg.find(ONSAC_PLUGIN_OPTIMIZER, "fixture-sgd");
+  const onsac_param_value params[] = {value("learning_rate", 0.5), flag("fail", true)};
+  onsac_create_request req{params, 2, 3, nullptr};
+  try {
+    create<Optimizer>(d, req);
+    FAIL() << "expected PluginError";
+  } catch (const PluginError& e) {
+    EXPECT_NE(std::string(e.what()).find("asked to fail"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(create<Physics>(d, req), PluginError);
+}
+
+TEST(PluginRegistry, InspectSingleFileAndDirectFileEntriesInThePath) {
+  const PluginDescriptor d = inspect(ONSAC_TEST_GOOD_PLUGIN);
+  EXPECT_EQ(d.name, "fixture-sgd");
+  PluginRegistry reg({{fs::path(ONSAC_TEST_GOOD_PLUGIN), "config"}});
+  EXPECT_EQ(reg.plugins().size(), 1u);
+  EXPECT_THROW(inspect(kRoot / "mixed" / "garbage.so"), PluginError);
+}
+
+TEST(SearchPath, OrderIsConfigThenEnvironmentThenBuildThenInstall) {
+  ASSERT_EQ(setenv("ONSAC_PLUGIN_PATH", "/tmp/a:/tmp/b", 1), 0);
+  const std::vector<fs::path> from_config = {"/cfg"};
+  const auto dirs = search_path(from_config);
+  unsetenv("ONSAC_PLUGIN_PATH");
+  ASSERT_EQ(dirs.size(), 5u);
+  EXPECT_EQ(dirs[0].path, "/cfg");
+  EXPECT_EQ(dirs[0].origin, "config");
+  EXPECT_EQ(dirs[1].path, "/tmp/a");
+  EXPECT_EQ(dirs[2].path, "/tmp/b");
+  EXPECT_EQ(dirs[1].origin, "ONSAC_PLUGIN_PATH");
+  EXPECT_EQ(dirs[3].origin, "build tree");
+  EXPECT_EQ(dirs[3].path.filename(), "plugins");
+  EXPECT_EQ(dirs[4].origin, "install tree");
+}
+
+}  // namespace
+}  // namespace onsac::host
