@@ -54,8 +54,8 @@ endif()
 
 # ---- the plugin SDK: headers + CMake package (find_package(onsac)) ----
 include(CMakePackageConfigHelpers)
-install(DIRECTORY core/include/onsac DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES cmake/OnsacPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/onsac)
+install(DIRECTORY core/include/onsac DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk)
+install(FILES cmake/OnsacPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/onsac COMPONENT sdk)
 configure_package_config_file(cmake/onsacConfig.cmake.in
   "${CMAKE_BINARY_DIR}/onsacConfig.cmake"
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/onsac
@@ -63,5 +63,6 @@ configure_package_config_file(cmake/onsacConfig.cmake.in
 write_basic_package_version_file("${CMAKE_BINARY_DIR}/onsacConfigVersion.cmake"
   COMPATIBILITY SameMinorVersion)
 install(FILES "${CMAKE_BINARY_DIR}/onsacConfig.cmake" "${CMAKE_BINARY_DIR}/onsacConfigVersion.cmake"
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/onsac)
-install(EXPORT onsacTargets NAMESPACE onsac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/onsac)
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/onsac COMPONENT sdk)
+install(EXPORT onsacTargets NAMESPACE onsac:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/onsac
+  COMPONENT sdk)

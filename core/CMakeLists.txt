@@ -9,7 +9,7 @@ target_include_directories(onsac_sdk INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(onsac_sdk INTERFACE cxx_std_20)
 set_target_properties(onsac_sdk PROPERTIES EXPORT_NAME sdk)
-install(TARGETS onsac_sdk EXPORT onsacTargets)
+install(TARGETS onsac_sdk EXPORT onsacTargets COMPONENT sdk)
 
 add_subdirectory(common)
 add_subdirectory(config)

@@ -7,18 +7,18 @@
 set(fixture_root "${CMAKE_BINARY_DIR}/test-plugins")
 
 onsac_add_plugin(onsac_fixture_good SOURCES fixtures/good_plugin.cpp
-  OUTPUT_DIRECTORY "${fixture_root}/mixed")
+  OUTPUT_DIRECTORY "${fixture_root}/mixed" NO_INSTALL)
 onsac_add_plugin(onsac_fixture_shadow SOURCES fixtures/good_plugin.cpp
-  OUTPUT_DIRECTORY "${fixture_root}/shadow")
+  OUTPUT_DIRECTORY "${fixture_root}/shadow" NO_INSTALL)
 add_library(onsac_fixture_not_a_plugin MODULE fixtures/not_a_plugin.cpp)
 set_target_properties(onsac_fixture_not_a_plugin PROPERTIES PREFIX ""
-  LIBRARY_OUTPUT_DIRECTORY "${fixture_root}/mixed")
+  LIBRARY_OUTPUT_DIRECTORY "${fixture_root}/mixed" NO_INSTALL)
 onsac_add_plugin(onsac_fixture_abi_mismatch SOURCES fixtures/tampered_plugin.cpp
-  OUTPUT_DIRECTORY "${fixture_root}/mixed")
+  OUTPUT_DIRECTORY "${fixture_root}/mixed" NO_INSTALL)
 target_compile_definitions(onsac_fixture_abi_mismatch PRIVATE FIXTURE_TAMPER=1)
 foreach(case IN ITEMS 2 3 4)
   onsac_add_plugin(onsac_fixture_tampered_${case} SOURCES fixtures/tampered_plugin.cpp
-    OUTPUT_DIRECTORY "${fixture_root}/bad")
+    OUTPUT_DIRECTORY "${fixture_root}/bad" NO_INSTALL)
   target_compile_definitions(onsac_fixture_tampered_${case} PRIVATE FIXTURE_TAMPER=${case})
 endforeach()
 file(MAKE_DIRECTORY "${fixture_root}/mixed")
