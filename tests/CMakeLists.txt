@@ -1,1 +1,3 @@
 # Cross-component tests. Unit tests live beside their component (core/*/test, plugins/*/*/test).
+add_subdirectory(cli)
+add_subdirectory(sdk)

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -26,31 +27,33 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
   return out;
 }
 
+// Shortest text that reads back to the same double.
+std::string number(double x) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
 std::string describe_param(const onsac_param_spec& p) {
-  char buf[256];
+  std::string s;
   switch (p.type) {
     case ONSAC_PARAM_FLOAT:
-      std::snprintf(buf, sizeof buf, "float = %.17g", p.default_number);
+      s = "float = " + number(p.default_number);
       break;
     case ONSAC_PARAM_INT:
-      std::snprintf(buf, sizeof buf, "int = %.0f", p.default_number);
+      s = "int = " + number(p.default_number);
       break;
     case ONSAC_PARAM_BOOL:
-      std::snprintf(buf, sizeof buf, "bool = %s", p.default_number != 0.0 ? "true" : "false");
+      s = std::string("bool = ") + (p.default_number != 0.0 ? "true" : "false");
       break;
     default:
-      std::snprintf(buf, sizeof buf, "string = \"%s\"", p.default_string ? p.default_string : "");
+      s = std::string("string = \"") + (p.default_string ? p.default_string : "") + "\"";
   }
-  std::string s = buf;
   if (p.type == ONSAC_PARAM_FLOAT || p.type == ONSAC_PARAM_INT) {
-    const bool lo = std::isfinite(p.min_value), hi = std::isfinite(p.max_value);
-    if (lo || hi) {
-      char range[128];
-      std::snprintf(range, sizeof range, " in %s%.17g, %.17g%s",
-                    (p.flags & ONSAC_PARAM_MIN_EXCLUSIVE) ? "(" : "[", p.min_value, p.max_value,
-                    (p.flags & ONSAC_PARAM_MAX_EXCLUSIVE) ? ")" : "]");
-      s += range;
-    }
+    if (std::isfinite(p.min_value) || std::isfinite(p.max_value))
+      s += std::string(" in ") + ((p.flags & ONSAC_PARAM_MIN_EXCLUSIVE) ? "(" : "[") +
+           number(p.min_value) + ", " + number(p.max_value) +
+           ((p.flags & ONSAC_PARAM_MAX_EXCLUSIVE) ? ")" : "]");
   }
   if (p.type == ONSAC_PARAM_STRING && p.choices) s += std::string(" one of ") + p.choices;
   if (p.doc && *p.doc) s += std::string("  # ") + p.doc;

@@ -12,7 +12,7 @@ onsac_add_plugin(onsac_fixture_shadow SOURCES fixtures/good_plugin.cpp
   OUTPUT_DIRECTORY "${fixture_root}/shadow" NO_INSTALL)
 add_library(onsac_fixture_not_a_plugin MODULE fixtures/not_a_plugin.cpp)
 set_target_properties(onsac_fixture_not_a_plugin PROPERTIES PREFIX ""
-  LIBRARY_OUTPUT_DIRECTORY "${fixture_root}/mixed" NO_INSTALL)
+  LIBRARY_OUTPUT_DIRECTORY "${fixture_root}/mixed")
 onsac_add_plugin(onsac_fixture_abi_mismatch SOURCES fixtures/tampered_plugin.cpp
   OUTPUT_DIRECTORY "${fixture_root}/mixed" NO_INSTALL)
 target_compile_definitions(onsac_fixture_abi_mismatch PRIVATE FIXTURE_TAMPER=1)

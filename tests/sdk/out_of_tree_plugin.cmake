@@ -1,0 +1,51 @@
+# ctest script: install the SDK from the build tree into a scratch prefix, build the example plugin
+# as a separate CMake project against it, then let the already-built `onsac` find it through
+# ONSAC_PLUGIN_PATH and use it (`onsac plugins`, `onsac optim-check`). Nothing in the core is rebuilt.
+#   -DBUILD_DIR=<onsac build tree> -DSOURCE_DIR=<repo> -DWORK_DIR=<scratch> -DONSAC=<onsac exe>
+foreach(v BUILD_DIR SOURCE_DIR WORK_DIR ONSAC)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "out_of_tree_plugin.cmake needs -D${v}=...")
+  endif()
+endforeach()
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(last_output "${out}${err}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE "${WORK_DIR}")
+set(prefix "${WORK_DIR}/sdk")
+set(plugin_build "${WORK_DIR}/build")
+set(plugin_dir "${WORK_DIR}/plugins")
+
+# Install only the SDK component: headers + CMake package, no binaries.
+run(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}" --component sdk)
+if(NOT EXISTS "${prefix}/include/onsac/plugin_sdk.hpp")
+  message(FATAL_ERROR "SDK install did not produce include/onsac/plugin_sdk.hpp")
+endif()
+
+run(${CMAKE_COMMAND} -S "${SOURCE_DIR}/tests/sdk/example_plugin" -B "${plugin_build}"
+    -DCMAKE_BUILD_TYPE=Release "-DCMAKE_PREFIX_PATH=${prefix}")
+run(${CMAKE_COMMAND} --build "${plugin_build}")
+file(MAKE_DIRECTORY "${plugin_dir}")
+file(COPY "${plugin_build}/example_signsgd.so" DESTINATION "${plugin_dir}")
+
+# `onsac plugins` lists it, found through ONSAC_PLUGIN_PATH.
+run(${CMAKE_COMMAND} -E env "ONSAC_PLUGIN_PATH=${plugin_dir}" "${ONSAC}" plugins)
+if(NOT last_output MATCHES "optimizer +signsgd +1\\.0\\.0 +[^\n]*example_signsgd\\.so")
+  message(FATAL_ERROR "onsac plugins did not list the out-of-tree plugin:\n${last_output}")
+endif()
+if(last_output MATCHES "example_signsgd\\.so\n +[a-z]")
+  message(FATAL_ERROR "the out-of-tree plugin was rejected:\n${last_output}")
+endif()
+
+# ... and uses it: a few steps through the host, checked against signSGD's rule.
+run(${CMAKE_COMMAND} -E env "ONSAC_PLUGIN_PATH=${plugin_dir}" "${ONSAC}" optim-check signsgd
+    --set learning_rate=0.25 --steps 3)
+if(NOT last_output MATCHES "optim-check: signsgd OK")
+  message(FATAL_ERROR "onsac optim-check did not use the plugin correctly:\n${last_output}")
+endif()
+message(STATUS "out-of-tree plugin built against the installed SDK, found and used:\n${last_output}")
