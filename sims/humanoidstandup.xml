@@ -1,5 +1,5 @@
 <!--
-  onsac model: 3D humanoid lying on its back (HumanoidStandup-v5)
+  onsac model: 3D humanoid lying on the floor (HumanoidStandup-v5)
 
   The body of humanoid.xml (same bodies, joints, geoms, actuators, masses and options) laid out
   along +x on the floor: the torso frame starts 0.105 m above the floor with the identity
