@@ -1,1 +1,2 @@
-# (being written)
+# Physics engine plugins: one folder per engine, each a short plugin.cpp plus the engine glue.
+add_subdirectory(mujoco)

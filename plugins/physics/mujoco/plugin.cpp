@@ -1,0 +1,37 @@
+// The `mujoco` environment plugin: MuJoCo 2.2 behind the onsac::Physics contract. The glue is in
+// mujoco_physics.{hpp,cpp}; this file only declares the plugin and its [env.engine] parameters.
+#include "mujoco_physics.hpp"
+
+#include <onsac/plugin_sdk.hpp>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+namespace {
+
+constexpr onsac_param_spec kParams[] = {
+    onsac::sdk::float_param("timestep", 0.0, 0.0, HUGE_VAL, 0u,
+                            "seconds per substep; 0 keeps the model file's"),
+    onsac::sdk::string_param("integrator", "model", "model|Euler|RK4|implicit",
+                             "numerical integrator; 'model' keeps the model file's"),
+    onsac::sdk::int_param("iterations", 0, 0, 1000000,
+                          "constraint solver iterations; 0 keeps the model file's"),
+};
+
+std::unique_ptr<onsac::Physics> make(const onsac::sdk::Request& request) {
+  if (!request.path() || !*request.path()) {
+    throw std::invalid_argument("the mujoco plugin needs a model file (MJCF) to load");
+  }
+  onsac::mujoco::Options options;
+  options.timestep = request.get_float("timestep");
+  options.integrator = request.get_string("integrator");
+  options.iterations = static_cast<int>(request.get_int("iterations"));
+  return std::make_unique<onsac::mujoco::MujocoPhysics>(request.path(), options);
+}
+
+}  // namespace
+
+ONSAC_PLUGIN(onsac::Physics, "mujoco", "1.0.0",
+             "MuJoCo 2.2 (MJCF models, Gymnasium step semantics)", onsac::mujoco::kCapabilities,
+             kParams, make)
