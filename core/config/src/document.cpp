@@ -1,0 +1,265 @@
+#include <onsac/config/binding.hpp>
+#include <onsac/config/document.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace onsac::config {
+
+namespace {
+
+constexpr std::string_view kWhitespace = " \t";
+
+std::string_view trim(std::string_view s) {
+  const auto b = s.find_first_not_of(kWhitespace);
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(kWhitespace);
+  return s.substr(b, e - b + 1);
+}
+
+Diagnostic parse_diagnostic(const toml::parse_error& e, std::string_view name) {
+  SourceLocation where = location_of(e.source(), name);
+  return Diagnostic{std::move(where), {}, std::string(e.description()), {}};
+}
+
+std::shared_ptr<toml::table> parse_text(std::string_view text, const std::string& name) {
+  try {
+    return std::make_shared<toml::table>(toml::parse(text, std::string_view(name)));
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(parse_diagnostic(e, name));
+  }
+}
+
+// Position of the first '=' outside quotes, or npos.
+std::size_t assignment_sign(std::string_view s) {
+  char quote = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (quote != 0) {
+      if (c == '\\' && quote == '"') {
+        ++i;
+      } else if (c == quote) {
+        quote = 0;
+      }
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '=') {
+      return i;
+    }
+  }
+  return std::string_view::npos;
+}
+
+std::string basic_string(std::string_view s) {
+  toml::value<std::string> v{std::string(s)};
+  return format_value(v);
+}
+
+// Moves the override tree `src` into `dst`. Tables that the override's dotted key implies are
+// descended into; the final value (including an inline table) replaces what was there.
+void merge(toml::table& dst, toml::table& src, const std::string& path, const SourceLocation& where,
+           const std::string& key_text) {
+  for (auto&& [k, v] : src) {
+    const std::string sub_path = join_key(path, k.str());
+    toml::table* src_table = v.as_table();
+    if (src_table != nullptr && !src_table->is_inline()) {
+      toml::node* existing = dst.get(k.str());
+      if (existing == nullptr) {
+        dst.insert_or_assign(k, std::move(v));
+        continue;
+      }
+      toml::table* dst_table = existing->as_table();
+      if (dst_table == nullptr) {
+        throw ConfigError(Diagnostic{where,
+                                     key_text,
+                                     "cannot set a key inside '" + sub_path + "', which is " +
+                                         detail::kind_name(*existing) + " in " +
+                                         location_of(existing->source()).str(),
+                                     {}});
+      }
+      merge(*dst_table, *src_table, sub_path, where, key_text);
+    } else {
+      dst.insert_or_assign(k, std::move(v));
+    }
+  }
+}
+
+}  // namespace
+
+SourceLocation location_of(const toml::source_region& region, std::string_view fallback) {
+  SourceLocation loc;
+  loc.source = region.path ? *region.path : std::string(fallback);
+  loc.line = region.begin.line;
+  loc.column = region.begin.column;
+  return loc;
+}
+
+// ---- Document ----
+
+Document::Document() : Document(std::make_shared<toml::table>(), "<empty>", ".") {}
+
+Document::Document(std::shared_ptr<toml::table> root, std::string name, std::filesystem::path base)
+    : root_(std::move(root)), name_(std::move(name)), base_(std::move(base)) {}
+
+Document::Document(Document&&) noexcept = default;
+Document& Document::operator=(Document&&) noexcept = default;
+Document::~Document() = default;
+
+Document Document::load(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    const int err = errno;
+    throw ConfigError(Diagnostic{SourceLocation{name, 0, 0},
+                                 {},
+                                 "cannot read the file: " + std::string(std::strerror(err)),
+                                 {}});
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::filesystem::path base = file.parent_path();
+  if (base.empty()) base = ".";
+  return Document(parse_text(text.str(), name), name, std::move(base));
+}
+
+Document Document::parse(std::string_view text, std::string name) {
+  auto root = parse_text(text, name);
+  return Document(std::move(root), std::move(name), ".");
+}
+
+void Document::apply_override(std::string_view assignment) {
+  if (root_.use_count() > 1) {
+    throw std::logic_error("Document::apply_override after raw tables were taken from it");
+  }
+  const std::size_t eq = assignment_sign(assignment);
+  const std::string key_text(trim(assignment.substr(0, eq)));
+  const std::string source =
+      "--set " + (eq == std::string_view::npos ? std::string(assignment) : key_text);
+  const SourceLocation where{source, 0, 0};
+  auto fail = [&](std::string message, std::string hint = {}) {
+    throw ConfigError(Diagnostic{where, key_text, std::move(message), std::move(hint)});
+  };
+  if (eq == std::string_view::npos) {
+    fail("expected key=value", "e.g. --set run.seed=3");
+  }
+  if (key_text.empty()) fail("the key is missing", "e.g. --set run.seed=3");
+  const std::string_view value_text = trim(assignment.substr(eq + 1));
+
+  // The key alone must be a valid TOML (dotted) key.
+  try {
+    (void)toml::parse(key_text + " = 0", std::string_view(source));
+  } catch (const toml::parse_error& e) {
+    fail("invalid key: " + std::string(e.description()),
+         "keys are dotted TOML keys, e.g. optimizer.actor.learning_rate");
+  }
+  if (value_text.empty())
+    fail("the value is missing", "write --set " + key_text + "=\"\" for an empty string");
+
+  toml::table parsed;
+  try {
+    parsed = toml::parse(key_text + " = " + std::string(value_text), std::string_view(source));
+  } catch (const toml::parse_error& e) {
+    const char first = value_text.front();
+    if (first == '"' || first == '\'' || first == '[' || first == '{') {
+      fail("invalid value: " + std::string(e.description()));
+    }
+    // A bare word such as Hopper-v5: take it as a string.
+    parsed = toml::parse(key_text + " = " + basic_string(value_text), std::string_view(source));
+  }
+  merge(*root_, parsed, std::string(), where, key_text);
+  overrides_.emplace_back(assignment);
+}
+
+void Document::apply_overrides(std::span<const std::string> assignments) {
+  Diagnostics diagnostics;
+  for (const std::string& a : assignments) {
+    try {
+      apply_override(a);
+    } catch (const ConfigError& e) {
+      diagnostics.append(e);
+    }
+  }
+  diagnostics.throw_if_any();
+}
+
+RawTable Document::table() const {
+  return detail::RawAccess::capture(root_, root_.get(), std::string(),
+                                    location_of(root_->source(), name_), {});
+}
+
+// ---- RawTable ----
+
+RawTable::RawTable(toml::table table, std::string path)
+    : table_(std::make_shared<const toml::table>(std::move(table))),
+      path_(std::move(path)),
+      where_{"<generated>", 0, 0} {}
+
+namespace detail {
+
+RawTable RawAccess::capture(std::shared_ptr<const toml::table> owner, const toml::table* table,
+                            std::string path, SourceLocation where,
+                            std::vector<std::string> hidden) {
+  RawTable r;
+  if (table != nullptr) r.table_ = std::shared_ptr<const toml::table>(std::move(owner), table);
+  r.path_ = std::move(path);
+  r.where_ = std::move(where);
+  r.hidden_ = std::move(hidden);
+  return r;
+}
+
+}  // namespace detail
+
+namespace {
+
+bool is_hidden(const std::vector<std::string>& hidden, std::string_view key) {
+  return std::find(hidden.begin(), hidden.end(), key) != hidden.end();
+}
+
+}  // namespace
+
+bool RawTable::empty() const {
+  if (!table_) return true;
+  for (auto&& [k, v] : *table_) {
+    if (!is_hidden(hidden_, k.str())) return false;
+  }
+  return true;
+}
+
+bool RawTable::contains(std::string_view key) const {
+  return table_ && !is_hidden(hidden_, key) && table_->contains(key);
+}
+
+std::vector<std::string> RawTable::keys() const {
+  std::vector<std::string> out;
+  if (!table_) return out;
+  for (auto&& [k, v] : *table_) {
+    if (!is_hidden(hidden_, k.str())) out.emplace_back(k.str());
+  }
+  return out;
+}
+
+toml::table RawTable::copy() const {
+  toml::table out;
+  if (!table_) return out;
+  for (auto&& [k, v] : *table_) {
+    if (!is_hidden(hidden_, k.str())) out.insert_or_assign(k.str(), v);
+  }
+  return out;
+}
+
+const toml::node* RawTable::get(std::string_view key) const {
+  return table_ ? table_->get(key) : nullptr;
+}
+
+SourceLocation RawTable::location_of(std::string_view key) const {
+  const toml::node* n = get(key);
+  return n ? config::location_of(n->source()) : where_;
+}
+
+bool operator==(const RawTable& a, const RawTable& b) { return a.copy() == b.copy(); }
+
+}  // namespace onsac::config
