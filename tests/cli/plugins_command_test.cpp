@@ -37,9 +37,7 @@ TEST(PluginsCommand, EnvironmentVariableIsSearchedAndVerboseListsParameters) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("shadow/onsac_fixture_shadow.so"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("(ONSAC_PLUGIN_PATH)"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("learning_rate: float = 0.1 in (0, inf]"),
-            std::string::npos)
-      << r.output;
+  EXPECT_NE(r.output.find("learning_rate: float = 0.1 in (0, inf]"), std::string::npos) << r.output;
 }
 
 TEST(ExitCodes, HelpIsSuccessAndUsageErrorsAreTwo) {

@@ -26,7 +26,9 @@ class SignSgd final : public onsac::Optimizer {
   void set_learning_rate(double lr) noexcept override { lr_ = lr; }
   std::size_t step_count() const noexcept override { return steps_; }
   std::size_t state_bytes() const noexcept override { return sizeof steps_; }
-  void save_state(std::byte* out) const noexcept override { std::memcpy(out, &steps_, sizeof steps_); }
+  void save_state(std::byte* out) const noexcept override {
+    std::memcpy(out, &steps_, sizeof steps_);
+  }
   bool load_state(const std::byte* in, std::size_t bytes) noexcept override {
     if (bytes != sizeof steps_) return false;
     std::memcpy(&steps_, in, sizeof steps_);
