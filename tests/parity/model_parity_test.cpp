@@ -573,27 +573,31 @@ struct Motor {
   double gear;
 };
 
+struct Sizes {
+  int nq = 0, nv = 0, nu = 0, nbody = 0;
+};
+
 // What the spec states about one task's model. Defaults are MuJoCo's (and most tasks') values.
 struct Facts {
   const char* task;
   const char* file;
-  int nq = 0, nv = 0, nu = 0, nbody = 0;
+  Sizes sizes{};
   double timestep = 0;
   int integrator = mjINT_EULER;
   int solver = mjSOL_NEWTON;
   int iterations = 100;
   Vec3 gravity{0, 0, -9.81};
-  Mass total{};               // total mass (body unused)
-  std::vector<Mass> masses;   // selected bodies
-  std::vector<Point> points;  // positions after mj_forward at qpos0
-  std::vector<double> qpos0;  // all of qpos0
-  std::vector<Range> ranges;  // selected limited joints
-  std::vector<Motor> motors;  // every actuator, in order
-  double ctrl_limit = 1;      // every ctrlrange is [-ctrl_limit, ctrl_limit]
+  Mass total{};                 // total mass (body unused)
+  std::vector<Mass> masses{};   // selected bodies
+  std::vector<Point> points{};  // positions after mj_forward at qpos0
+  std::vector<double> qpos0{};  // all of qpos0
+  std::vector<Range> ranges{};  // selected limited joints
+  std::vector<Motor> motors{};  // every actuator, in order
+  double ctrl_limit = 1;        // every ctrlrange is [-ctrl_limit, ctrl_limit]
 };
 
 std::vector<Motor> motorsOn(std::initializer_list<const char*> joints, double gear) {
-  std::vector<Motor> motors;
+  std::vector<Motor> motors{};
   for (const char* j : joints) motors.push_back({j, gear});
   return motors;
 }
@@ -629,10 +633,7 @@ std::vector<Facts> allFacts() {
 
   all.push_back({.task = "InvertedPendulum",
                  .file = "inverted_pendulum.xml",
-                 .nq = 2,
-                 .nv = 2,
-                 .nu = 1,
-                 .nbody = 3,
+                 .sizes = {.nq = 2, .nv = 2, .nu = 1, .nbody = 3},
                  .timestep = 0.02,
                  .integrator = mjINT_RK4,
                  .total = {"", 15.4906, 5e-5},
@@ -645,10 +646,7 @@ std::vector<Facts> allFacts() {
   all.push_back(
       {.task = "InvertedDoublePendulum",
        .file = "inverted_double_pendulum.xml",
-       .nq = 3,
-       .nv = 3,
-       .nu = 1,
-       .nbody = 4,
+       .sizes = {.nq = 3, .nv = 3, .nu = 1, .nbody = 4},
        .timestep = 0.01,
        .integrator = mjINT_RK4,
        .gravity = {1e-5, 0, -9.81},
@@ -662,10 +660,7 @@ std::vector<Facts> allFacts() {
   all.push_back(
       {.task = "Reacher",
        .file = "reacher.xml",
-       .nq = 4,
-       .nv = 4,
-       .nu = 2,
-       .nbody = 5,
+       .sizes = {.nq = 4, .nv = 4, .nu = 2, .nbody = 5},
        .timestep = 0.01,
        .integrator = mjINT_RK4,
        .total = {"", 0.0784519, 5e-8},
@@ -678,10 +673,7 @@ std::vector<Facts> allFacts() {
   all.push_back(
       {.task = "Pusher",
        .file = "pusher.xml",
-       .nq = 11,
-       .nv = 11,
-       .nu = 7,
-       .nbody = 13,
+       .sizes = {.nq = 11, .nv = 11, .nu = 7, .nbody = 13},
        .timestep = 0.01,
        .integrator = mjINT_EULER,
        .iterations = 20,
@@ -701,10 +693,7 @@ std::vector<Facts> allFacts() {
   all.push_back(
       {.task = "Swimmer",
        .file = "swimmer.xml",
-       .nq = 5,
-       .nv = 5,
-       .nu = 2,
-       .nbody = 4,
+       .sizes = {.nq = 5, .nv = 5, .nu = 2, .nbody = 4},
        .timestep = 0.01,
        .integrator = mjINT_RK4,
        .total = {"", 106.814, 5e-4},
@@ -715,10 +704,7 @@ std::vector<Facts> allFacts() {
 
   all.push_back({.task = "Hopper",
                  .file = "hopper.xml",
-                 .nq = 6,
-                 .nv = 6,
-                 .nu = 3,
-                 .nbody = 5,
+                 .sizes = {.nq = 6, .nv = 6, .nu = 3, .nbody = 5},
                  .timestep = 0.002,
                  .integrator = mjINT_RK4,
                  .total = {"", 15.8200, 5e-5},
@@ -731,10 +717,7 @@ std::vector<Facts> allFacts() {
 
   all.push_back({.task = "Walker2d",
                  .file = "walker2d.xml",
-                 .nq = 9,
-                 .nv = 9,
-                 .nu = 6,
-                 .nbody = 8,
+                 .sizes = {.nq = 9, .nv = 9, .nu = 6, .nbody = 8},
                  .timestep = 0.002,
                  .integrator = mjINT_RK4,
                  .total = {"", 23.6771, 5e-5},
@@ -752,10 +735,7 @@ std::vector<Facts> allFacts() {
 
   all.push_back({.task = "HalfCheetah",
                  .file = "half_cheetah.xml",
-                 .nq = 9,
-                 .nv = 9,
-                 .nu = 6,
-                 .nbody = 8,
+                 .sizes = {.nq = 9, .nv = 9, .nu = 6, .nbody = 8},
                  .timestep = 0.01,
                  .integrator = mjINT_EULER,
                  .total = {"", 14.0, 1e-9},
@@ -771,10 +751,7 @@ std::vector<Facts> allFacts() {
   all.push_back(
       {.task = "Ant",
        .file = "ant.xml",
-       .nq = 15,
-       .nv = 14,
-       .nu = 8,
-       .nbody = 14,
+       .sizes = {.nq = 15, .nv = 14, .nu = 8, .nbody = 14},
        .timestep = 0.01,
        .integrator = mjINT_RK4,
        .total = {"", 0.910880, 5e-7},
@@ -794,10 +771,7 @@ std::vector<Facts> allFacts() {
   all.push_back(
       {.task = "Humanoid",
        .file = "humanoid.xml",
-       .nq = 24,
-       .nv = 23,
-       .nu = 17,
-       .nbody = 14,
+       .sizes = {.nq = 24, .nv = 23, .nu = 17, .nbody = 14},
        .timestep = 0.003,
        .integrator = mjINT_RK4,
        .solver = mjSOL_PGS,
@@ -812,10 +786,7 @@ std::vector<Facts> allFacts() {
   all.push_back(
       {.task = "HumanoidStandup",
        .file = "humanoidstandup.xml",
-       .nq = 24,
-       .nv = 23,
-       .nu = 17,
-       .nbody = 14,
+       .sizes = {.nq = 24, .nv = 23, .nu = 17, .nbody = 14},
        .timestep = 0.003,
        .integrator = mjINT_RK4,
        .solver = mjSOL_PGS,
@@ -844,10 +815,10 @@ TEST_P(ModelFacts, MatchesSpecification) {
   ASSERT_TRUE(model) << error;
   const mjModel& m = *model;
 
-  ASSERT_EQ(m.nq, f.nq);
-  ASSERT_EQ(m.nv, f.nv);
-  ASSERT_EQ(m.nu, f.nu);
-  ASSERT_EQ(m.nbody, f.nbody);
+  ASSERT_EQ(m.nq, f.sizes.nq);
+  ASSERT_EQ(m.nv, f.sizes.nv);
+  ASSERT_EQ(m.nu, f.sizes.nu);
+  ASSERT_EQ(m.nbody, f.sizes.nbody);
   EXPECT_EQ(m.opt.timestep, f.timestep);
   EXPECT_EQ(m.opt.integrator, f.integrator);
   EXPECT_EQ(m.opt.solver, f.solver);
@@ -877,7 +848,7 @@ TEST_P(ModelFacts, MatchesSpecification) {
     EXPECT_NEAR(m.jnt_range[2 * id + 1], r.hi, 1e-12) << "upper limit of " << r.joint;
   }
 
-  ASSERT_EQ(f.motors.size(), static_cast<std::size_t>(m.nu));
+  ASSERT_EQ(f.motors.size(), static_cast<std::size_t>(m.nu)) << "the facts give every actuator";
   for (int i = 0; i < m.nu; ++i) {
     EXPECT_EQ(m.actuator_trntype[i], mjTRN_JOINT) << "actuator " << i;
     const char* joint = mj_id2name(&m, mjOBJ_JOINT, m.actuator_trnid[2 * i]);
