@@ -53,7 +53,7 @@
           <geom name="leg_geom" class="limb" size="0.04 0.25"/>
           <body name="foot" pos="0.13 0 -0.35">
             <joint name="foot_joint" class="limb" pos="-0.13 0 0.1" range="-45 45"/>
-            <!-- a 0.39 m capsule along x, its rear end under the ankle -->
+            <!-- a capsule along x, from 0.13 m behind the ankle to 0.26 m ahead of it -->
             <geom name="foot_geom" class="limb" pos="-0.065 0 0.1" axisangle="0 -1 0 90" size="0.06 0.195"
                   friction="2"/>
           </body>

@@ -69,7 +69,7 @@ std::optional<fs::path> sourceDir() {
 }
 
 fs::path referenceDir(const fs::path& source) {
-  return source / ".." / "shared" / "reference" / "gymnasium-mujoco-assets";
+  return (source / ".." / "shared" / "reference" / "gymnasium-mujoco-assets").lexically_normal();
 }
 
 // Pseudo object type for dof-indexed arrays: labelled with the dof's joint.
