@@ -1,1 +1,1 @@
-# (being written)
+onsac_add_optimizer(adam)
