@@ -1,3 +1,4 @@
 # Cross-component tests. Unit tests live beside their component (core/*/test, plugins/*/*/test).
 add_subdirectory(cli)
+add_subdirectory(parity)
 add_subdirectory(sdk)
