@@ -18,9 +18,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Columns the loop writes itself, before and after the algorithm's.
 const std::vector<std::string> kHead = {"env_steps", "wall_time", "iteration"};
-const std::vector<std::string> kEval = {
-    "eval_return",      "eval_return_std",      "eval_length",
-    "eval_det_return",  "eval_det_return_std",  "eval_det_length"};
+const std::vector<std::string> kEval = {"eval_return",         "eval_return_std",
+                                        "eval_length",         "eval_det_return",
+                                        "eval_det_return_std", "eval_det_length"};
 const std::vector<std::string> kTail = {"env_steps_per_s"};
 
 void summarise(EvalResult& r) {
@@ -192,7 +192,7 @@ RunOutcome Trainer::run(bool resume) {
   }
   write_checkpoint();
   char buf[128];
-  std::snprintf(buf, sizeof buf, "done: %llu env steps in %s", 
+  std::snprintf(buf, sizeof buf, "done: %llu env steps in %s",
                 static_cast<unsigned long long>(algo_.env_steps()),
                 Progress::format_duration(wall_time_).c_str());
   progress.finish(buf);

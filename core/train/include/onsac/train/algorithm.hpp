@@ -4,9 +4,18 @@
 #pragma once
 
 #include <onsac/common/random.hpp>
+#include <onsac/config/document.hpp>
+#include <onsac/config/plugin_params.hpp>
+#include <onsac/env/env.hpp>
+#include <onsac/plugin_host/registry.hpp>
 #include <onsac/train/checkpoint.hpp>
 
+#include <toml++/toml.h>
+
 #include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -54,5 +63,26 @@ class Algorithm {
   virtual void save(Checkpoint& checkpoint) const = 0;
   virtual void load(const Checkpoint& checkpoint) = 0;
 };
+
+// What an algorithm is built from (see cli/algorithms.cpp for the table of algorithms).
+struct AlgorithmContext {
+  // [agent] as written in the config: bind it with config::bind<YourAgentConfig>(agent), which
+  // reports unknown keys, wrong types and ranges with file:line:column.
+  config::RawTable agent;
+  // [optimizer.<role>] sections; resolve each against its plugin's parameter list with
+  // config::resolve_params() after registry.find(ONSAC_PLUGIN_OPTIMIZER, section.plugin).
+  std::map<std::string, config::PluginSection> optimizers;
+  host::PluginRegistry* plugins = nullptr;
+  std::uint64_t seed = 0;
+  std::uint64_t total_steps = 0;  // [train] total_steps
+  // Builds a training environment as [env] specifies (a new one per call).
+  std::function<std::unique_ptr<env::Env>()> make_env;
+
+  // Filled by the factory: the resolved (defaults included) tables of what it bound, written into
+  // the run's config.toml: "agent" and "optimizer.<role>" (as nested tables).
+  toml::table resolved;
+};
+
+using AlgorithmFactory = std::function<std::unique_ptr<Algorithm>(AlgorithmContext&)>;
 
 }  // namespace onsac::train
