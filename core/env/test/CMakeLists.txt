@@ -1,1 +1,7 @@
-# tests (being written)
+# The task tests drive the MuJoCo glue directly (no plugin loading) and compare every task with an
+# independent raw-MuJoCo computation; the plugin-loading tests are in plugins/physics/mujoco/test.
+onsac_add_gtest(onsac_env_test
+  SOURCES tasks_test.cpp bind_test.cpp
+  LIBRARIES onsac::env onsac::physics_mujoco_impl mujoco::mujoco
+  LABELS unit)
+target_include_directories(onsac_env_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
