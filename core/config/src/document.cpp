@@ -260,6 +260,12 @@ SourceLocation RawTable::location_of(std::string_view key) const {
   return n ? config::location_of(n->source()) : where_;
 }
 
+SourceLocation RawTable::key_location(std::string_view key) const {
+  if (!table_) return where_;
+  const auto it = table_->find(key);
+  return it == table_->end() ? where_ : config::location_of(it->first.source());
+}
+
 bool operator==(const RawTable& a, const RawTable& b) { return a.copy() == b.copy(); }
 
 }  // namespace onsac::config

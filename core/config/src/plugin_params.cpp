@@ -156,7 +156,7 @@ ResolvedParams resolve_params(const RawTable& params, const onsac_param_spec* sp
       for (const std::string& name : names) all += (all.empty() ? "" : ", ") + name;
       hint = "the parameters of " + plugin + " are: " + all;
     }
-    diagnostics.error(params.location_of(key), join_key(params.path(), key), std::move(message),
+    diagnostics.error(params.key_location(key), join_key(params.path(), key), std::move(message),
                       std::move(hint));
   }
 

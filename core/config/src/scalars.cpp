@@ -200,8 +200,11 @@ bool read_scalar(const toml::node& n, float& out, const std::string& path, const
                  Diagnostics& d) {
   double v = 0.0;
   if (!read_scalar(n, v, path, c, d)) return false;
-  if (std::isfinite(v) && std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
-    out_of_range(n, path, v, "a 32-bit float (magnitude <= 3.4028234663852886e+38)", d);
+  // Finite doubles below (2 - 2^-24) * 2^127 round to a finite float (at most FLT_MAX, whose
+  // shortest form 3.4028235e+38 is itself slightly above FLT_MAX as a double).
+  constexpr double kFloatLimit = 0x1.ffffffp127;
+  if (std::isfinite(v) && std::fabs(v) >= kFloatLimit) {
+    out_of_range(n, path, v, "a 32-bit float (magnitude <= 3.4028235e+38)", d);
     return false;
   }
   out = static_cast<float>(v);

@@ -92,6 +92,8 @@ class RawTable {
   const SourceLocation& location() const noexcept { return where_; }
   // Where the value of `key` is written (hidden keys included); location() if absent.
   SourceLocation location_of(std::string_view key) const;
+  // Where `key` itself is written (hidden keys included); location() if absent.
+  SourceLocation key_location(std::string_view key) const;
 
   // Same visible keys and values (positions are not compared).
   friend bool operator==(const RawTable& a, const RawTable& b);
