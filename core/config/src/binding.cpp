@@ -2,6 +2,7 @@
 #include <onsac/config/suggest.hpp>
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace onsac::config {
 
@@ -28,7 +29,13 @@ Reader::Reader(const toml::table* table, std::string path, SourceLocation where,
                detail::ReadCtx& ctx, std::span<const std::string> hidden)
     : table_(table), path_(std::move(path)), where_(std::move(where)), ctx_(ctx), hidden_(hidden) {}
 
-void Reader::declare(std::string_view key) { declared_.emplace_back(key); }
+void Reader::declare(std::string_view key) {
+  if (std::find(declared_.begin(), declared_.end(), key) != declared_.end()) {
+    throw std::logic_error("config key '" + join_key(path_, key) +
+                           "' is declared twice in visit()");
+  }
+  declared_.emplace_back(key);
+}
 
 const toml::node* Reader::find(std::string_view key) const {
   if (table_ == nullptr) return nullptr;

@@ -415,6 +415,21 @@ TEST(Binding, RawTableIsBoundLaterWithPositions) {
   EXPECT_EQ(bind<HopperParams>(e2.env.params), HopperParams{});
 }
 
+struct Twice {
+  int a = 0;
+  int b = 0;
+  template <class V>
+  void visit(V& v) {
+    v("a", a, "a");
+    v("a", b, "b, declared under a's key by mistake");
+  }
+};
+
+TEST(Binding, AKeyDeclaredTwiceIsAProgrammingError) {
+  auto doc = Document::parse("a = 1\n", "t.toml");
+  EXPECT_THROW((void)read<Twice>(doc), std::logic_error);
+}
+
 TEST(Binding, DescribeListsEveryKey) {
   const auto keys = describe<HopperParams>();
   ASSERT_EQ(keys.size(), 5u);

@@ -109,6 +109,18 @@ TEST(Document, BareWordsBecomeStrings) {
   EXPECT_EQ(root["env"]["n"].value_exact<std::int64_t>(), std::optional<std::int64_t>(-3));
 }
 
+TEST(Document, OverrideWithQuotedKeys) {
+  auto doc = Document::parse("", "o.toml");
+  doc.apply_override("optimizer.\"my=role\".plugin = sgd");
+  doc.apply_override("optimizer.'my=role'.lr=0.5");
+  const auto c = read<RunConfig>(doc);
+  ASSERT_EQ(c.optimizer.count("my=role"), 1u);
+  EXPECT_EQ(c.optimizer.at("my=role").plugin, "sgd");
+  EXPECT_EQ(c.optimizer.at("my=role").params.path(), "optimizer.\"my=role\"");
+  EXPECT_EQ(c.optimizer.at("my=role").params.location_of("lr").source,
+            "--set optimizer.'my=role'.lr");
+}
+
 TEST(Document, OverrideInlineTableReplacesTheTable) {
   auto doc = Document::parse("[layer]\nwidth = 3\nactivation = \"elu\"\n", "o.toml");
   doc.apply_override("layer={ width = 8 }");
