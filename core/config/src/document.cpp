@@ -111,6 +111,11 @@ Document::~Document() = default;
 
 Document Document::load(const std::filesystem::path& file) {
   const std::string name = file.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) {
+    throw ConfigError(
+        Diagnostic{SourceLocation{name, 0, 0}, {}, "cannot read the file: it is a directory", {}});
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) {
     const int err = errno;

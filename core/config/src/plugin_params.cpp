@@ -46,6 +46,13 @@ void check_specs(const onsac_param_spec* specs, std::size_t n, std::string_view 
       throw std::invalid_argument("plugin '" + std::string(plugin) + "': parameter " +
                                   std::to_string(i) + " has no name");
     }
+    if (specs[i].type == ONSAC_PARAM_INT) {
+      const double d = specs[i].default_number;
+      if (!(d >= -0x1p63 && d < 0x1p63) || d != std::trunc(d)) {
+        throw std::invalid_argument("plugin '" + std::string(plugin) + "': parameter '" +
+                                    specs[i].name + "' has a default that is not an int64");
+      }
+    }
     if (type_word(specs[i].type) == nullptr) {
       throw std::invalid_argument("plugin '" + std::string(plugin) + "': parameter '" +
                                   specs[i].name + "' has the unknown type " +

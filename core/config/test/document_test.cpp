@@ -64,6 +64,9 @@ TEST(Document, FileParseErrorAndMissingFile) {
   EXPECT_EQ(e.diagnostics()[0].where.source, file.string());
   EXPECT_EQ(e.diagnostics()[0].where.line, 3u);
 
+  const auto dir = error_of([] { (void)Document::load(data_dir()); });
+  EXPECT_EQ(dir.diagnostics()[0].message, "cannot read the file: it is a directory");
+
   const auto missing = error_of([] { (void)Document::load("no/such/file.toml"); });
   EXPECT_EQ(std::string(missing.what()),
             "no/such/file.toml: error: cannot read the file: No such file or directory");

@@ -257,6 +257,12 @@ TEST(PluginParams, NoParametersAndMalformedSpecs) {
   EXPECT_THROW((void)resolve_params(s.params, bad, 1, "sgd"), std::invalid_argument);
   const onsac_param_spec bad_type[] = {{"x", 99u, 0u, 0, nullptr, 0, 1, nullptr, ""}};
   EXPECT_THROW((void)resolve_params(s.params, bad_type, 1, "sgd"), std::invalid_argument);
+  const onsac_param_spec bad_default[] = {
+      {"n", ONSAC_PARAM_INT, 0u, 2.5, nullptr, 0, 9, nullptr, ""}};
+  EXPECT_THROW((void)resolve_params(s.params, bad_default, 1, "sgd"), std::invalid_argument);
+  const onsac_param_spec huge_default[] = {
+      {"n", ONSAC_PARAM_INT, 0u, 1e30, nullptr, 0, HUGE_VAL, nullptr, ""}};
+  EXPECT_THROW((void)resolve_params(s.params, huge_default, 1, "sgd"), std::invalid_argument);
 }
 
 TEST(PluginParams, DescribeParams) {
