@@ -2,6 +2,7 @@
 # (<onsac/physics.hpp>) and never include an engine's header.
 add_library(onsac_env STATIC
   src/env.cpp
+  src/env_config.cpp
   src/registry.cpp
   src/resources.cpp
   src/task_support.cpp
@@ -11,7 +12,9 @@ add_library(onsac_env STATIC
   src/tasks_planar.cpp)
 add_library(onsac::env ALIAS onsac_env)
 target_include_directories(onsac_env PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(onsac_env PUBLIC onsac::sdk onsac::common PRIVATE onsac::warnings)
+target_link_libraries(onsac_env
+  PUBLIC onsac::sdk onsac::common onsac::config onsac::plugin_host
+  PRIVATE onsac::warnings)
 
 # The resource files: the build tree gets the install tree's layout (<build>/share/onsac/sims links
 # to the source sims/), so <build>/bin/onsac finds them as an installed onsac does.

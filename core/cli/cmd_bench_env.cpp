@@ -1,0 +1,187 @@
+// `onsac bench env`: env steps per second next to the raw MuJoCo loop of the same model, frame
+// skip, actions and reset states, in the same process (issue 3 §6). One JSON line per repetition,
+// then a summary line with the best of each.
+//
+//   onsac bench env --config FILE [--steps N] [--repeat R] [--set key=value ...]
+#include "command.hpp"
+#include "raw_baseline.hpp"
+
+#include <onsac/common/random.hpp>
+#include <onsac/config/binding.hpp>
+#include <onsac/config/diagnostics.hpp>
+#include <onsac/config/document.hpp>
+#include <onsac/config/run_config.hpp>
+#include <onsac/env/env.hpp>
+#include <onsac/env/env_config.hpp>
+#include <onsac/plugin_host/registry.hpp>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace onsac::cli {
+namespace {
+
+struct BenchEnvOptions {
+  std::string config;
+  std::int64_t steps = 20000;
+  int repeat = 3;
+  std::vector<std::string> sets;
+};
+
+struct BenchRoot {
+  config::PluginsSection plugins;
+  config::RawTable rest;
+  template <class V>
+  void visit(V& v) {
+    v("plugins", plugins, "where plugins are searched");
+    v.rest(rest);
+  }
+};
+
+// One timed pass of the env; records the trace the raw loop replays.
+double time_env(env::Env& e, const std::vector<double>& actions, mujoco::RawTrace& trace) {
+  const std::size_t nu = e.action_size();
+  const auto steps = static_cast<std::int64_t>(actions.size() / nu);
+  std::vector<double> obs(e.observation_size());
+  std::vector<double> q(static_cast<std::size_t>(e.physics().info().nq)),
+      v(static_cast<std::size_t>(e.physics().info().nv));
+  trace.reset_at.clear();
+  trace.reset_qpos.clear();
+  trace.reset_qvel.clear();
+  bool done = true;
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t t = 0; t < steps; ++t) {
+    if (done) {
+      e.reset(obs);
+      e.physics().qpos(q.data());
+      e.physics().qvel(v.data());
+      trace.reset_at.push_back(t);
+      trace.reset_qpos.push_back(q);
+      trace.reset_qvel.push_back(v);
+    }
+    const env::StepResult r = e.step(
+        std::span<const double>(actions.data() + t * static_cast<std::int64_t>(nu), nu), obs);
+    done = r.terminated || r.truncated;
+  }
+  const auto stop = std::chrono::steady_clock::now();
+  return std::chrono::duration<double>(stop - start).count();
+}
+
+int run_bench_env(const BenchEnvOptions& o) {
+  env::EnvConfig cfg;
+  std::unique_ptr<env::Env> environment;
+  try {
+    config::Document doc = config::Document::load(o.config);
+    doc.apply_overrides(o.sets);
+    cfg = env::read_env_config(doc);
+    const auto root = config::bind<BenchRoot>(doc.table());
+    host::PluginRegistry registry(
+        host::search_path(root.plugins.directories(doc.base_directory())));
+    environment = env::make_env(cfg, registry, 0);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kUsageError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "onsac bench env: %s\n", e.what());
+    return kUsageError;
+  }
+  env::Env& e = *environment;
+  const std::size_t nu = e.action_size();
+  std::vector<double> actions(static_cast<std::size_t>(o.steps) * nu);
+  Rng rng = Rng::derive(0, "bench.actions");
+  for (std::size_t i = 0; i < actions.size(); ++i) {
+    actions[i] = rng.uniform(e.action_space().low[i % nu], e.action_space().high[i % nu]);
+  }
+  mujoco::RawTrace trace;
+  trace.nu = static_cast<int>(nu);
+  trace.frame_skip = e.frame_skip();
+  // The tasks that read cfrc_ext make the plugin call mj_rnePostConstraint once per step.
+  const std::string task(e.task_id());
+  trace.post_constraint = task == "Ant-v5" || task == "Humanoid-v5" || task == "HumanoidStandup-v5";
+  trace.actions = actions;
+  const bool raw = cfg.plugin == "mujoco";
+
+  double best_env = 0.0, best_raw = 0.0, max_qpos_gap = 0.0;
+  for (int rep = 0; rep < o.repeat; ++rep) {
+    e.seed(0);
+    const double env_s = time_env(e, actions, trace);
+    nlohmann::json line = {{"bench", "env"},
+                           {"task", task},
+                           {"plugin", cfg.plugin},
+                           {"repetition", rep},
+                           {"frame_skip", trace.frame_skip},
+                           {"env_steps", o.steps},
+                           {"episodes", trace.reset_at.size()},
+                           {"env_steps_per_s", static_cast<double>(o.steps) / env_s}};
+    best_env = std::max(best_env, static_cast<double>(o.steps) / env_s);
+    if (raw) {
+      const mujoco::RawResult r = mujoco::run_raw_baseline(cfg.model.string(), trace);
+      std::vector<double> q(static_cast<std::size_t>(e.physics().info().nq));
+      e.physics().qpos(q.data());
+      double gap = 0.0;
+      for (std::size_t i = 0; i < q.size(); ++i)
+        gap = std::max(gap, std::fabs(q[i] - r.final_qpos[i]));
+      max_qpos_gap = std::max(max_qpos_gap, gap);
+      const double raw_rate = static_cast<double>(r.env_steps) / r.seconds;
+      best_raw = std::max(best_raw, raw_rate);
+      line["raw_env_steps_per_s"] = raw_rate;
+      line["raw_mj_step_per_s"] = raw_rate * trace.frame_skip;
+      line["overhead_percent"] =
+          100.0 * (raw_rate - line["env_steps_per_s"].get<double>()) / raw_rate;
+      line["final_qpos_max_abs_diff"] = gap;
+    }
+    std::printf("%s\n", line.dump().c_str());
+  }
+  nlohmann::json summary = {{"bench", "env"},
+                            {"task", task},
+                            {"plugin", cfg.plugin},
+                            {"summary", true},
+                            {"env_steps", o.steps},
+                            {"repeat", o.repeat},
+                            {"best_env_steps_per_s", best_env}};
+  if (raw) {
+    summary["best_raw_env_steps_per_s"] = best_raw;
+    summary["best_raw_mj_step_per_s"] = best_raw * trace.frame_skip;
+    summary["overhead_percent"] = 100.0 * (best_raw - best_env) / best_raw;
+    summary["final_qpos_max_abs_diff"] = max_qpos_gap;
+  }
+  std::printf("%s\n", summary.dump().c_str());
+  return kSuccess;
+}
+
+}  // namespace
+
+void register_bench(CLI::App& app, Action& action) {
+  CLI::App* bench = nullptr;
+  for (CLI::App* s : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (s->get_name() == "bench") bench = s;
+  }
+  if (!bench) {
+    bench = app.add_subcommand("bench", "Throughput benchmarks (JSON lines on stdout)");
+    bench->require_subcommand(1);
+  }
+  auto opts = std::make_shared<BenchEnvOptions>();
+  CLI::App* sub = bench->add_subcommand(
+      "env",
+      "Env steps per second of the configured task, next to the raw mj_step loop of the same "
+      "model, frame skip, actions and resets in the same process");
+  sub->add_option("--config", opts->config, "configuration file with an [env] table")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--steps", opts->steps, "env steps per repetition")->check(CLI::PositiveNumber);
+  sub->add_option("--repeat", opts->repeat, "repetitions (env and raw alternate)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--set", opts->sets, "override a configuration value: key=value (repeatable)");
+  sub->callback([opts, &action] { action = [opts] { return run_bench_env(*opts); }; });
+}
+
+}  // namespace onsac::cli
