@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Learning curve of one run: returns against environment steps, from RUN_DIR/metrics.csv.
 
     scripts/plot_run.py RUN_DIR [--out FILE]

@@ -1,5 +1,18 @@
 # The `onsac` executable: one file per subcommand, registered in main.cpp.
-add_executable(onsac main.cpp cmd_plugins.cpp)
+add_executable(onsac main.cpp cmd_plugins.cpp cmd_train.cpp run_setup.cpp algorithms.cpp)
 target_compile_definitions(onsac PRIVATE ONSAC_VERSION="${PROJECT_VERSION}")
-target_link_libraries(onsac PRIVATE onsac::plugin_host onsac::common CLI11::CLI11 onsac::warnings)
+target_link_libraries(onsac PRIVATE
+  onsac::plugin_host onsac::common onsac::config onsac::env onsac::train
+  onsac::agent_random
+  CLI11::CLI11 nlohmann_json::nlohmann_json onsac::warnings)
 install(TARGETS onsac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Helper scripts the executable runs (the learning-curve plot): found like sims/, through
+# <exe>/../share/onsac, which the build tree mirrors with a link to the source scripts/.
+file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/share/onsac")
+if(NOT EXISTS "${CMAKE_BINARY_DIR}/share/onsac/scripts")
+  file(CREATE_LINK "${PROJECT_SOURCE_DIR}/scripts" "${CMAKE_BINARY_DIR}/share/onsac/scripts"
+    SYMBOLIC COPY_ON_ERROR)
+endif()
+install(PROGRAMS "${PROJECT_SOURCE_DIR}/scripts/plot_run.py"
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/onsac/scripts)

@@ -9,7 +9,8 @@
 
 namespace onsac::cli {
 void register_plugins(CLI::App& app, Action& action);
-}
+void register_train(CLI::App& app, Action& action);
+}  // namespace onsac::cli
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
 
   onsac::cli::Action action;
   onsac::cli::register_plugins(app, action);
+  onsac::cli::register_train(app, action);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,23 @@
+#include "algorithms.hpp"
+
+#include <onsac/agents/random/random_agent.hpp>
+
+#include <vector>
+
+namespace onsac::cli {
+
+std::span<const AlgorithmEntry> algorithms() {
+  static const std::vector<AlgorithmEntry> table = {
+      {"random", "the uniform random policy (a baseline; learns nothing)",
+       [](train::AlgorithmContext& ctx) { return agents::make_random(ctx); }},
+  };
+  return table;
+}
+
+const AlgorithmEntry* find_algorithm(std::string_view name) {
+  for (const auto& a : algorithms())
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+}  // namespace onsac::cli

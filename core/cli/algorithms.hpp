@@ -1,0 +1,21 @@
+// The table of training algorithms: `algorithm = "<name>"` in a config selects one.
+#pragma once
+
+#include <onsac/train/algorithm.hpp>
+
+#include <span>
+#include <string_view>
+
+namespace onsac::cli {
+
+struct AlgorithmEntry {
+  std::string_view name;
+  std::string_view description;
+  train::AlgorithmFactory factory;
+};
+
+std::span<const AlgorithmEntry> algorithms();
+// nullptr when unknown.
+const AlgorithmEntry* find_algorithm(std::string_view name);
+
+}  // namespace onsac::cli

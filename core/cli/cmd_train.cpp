@@ -1,0 +1,109 @@
+// `onsac train`: one training run, from a config file or a run directory to resume.
+#include "algorithms.hpp"
+#include "command.hpp"
+#include "job_config.hpp"
+#include "run_setup.hpp"
+
+#include <onsac/config/binding.hpp>
+#include <onsac/env/env_config.hpp>
+#include <onsac/train/trainer.hpp>
+#include <onsac/train/trainer_config.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace onsac::cli {
+namespace fs = std::filesystem;
+namespace {
+
+struct TrainOptions {
+  std::string config;
+  std::vector<std::string> overrides;
+  std::optional<std::uint64_t> seed;
+  std::string out;
+  std::string resume;
+  bool force = false;
+};
+
+int run_train(const TrainOptions& o) {
+  if (o.resume.empty() == o.config.empty()) {
+    std::fprintf(stderr, "onsac train: give exactly one of --config FILE and --resume DIR\n");
+    return kUsageError;
+  }
+  const bool resume = !o.resume.empty();
+  if (resume && (!o.overrides.empty() || o.seed || !o.out.empty())) {
+    std::fprintf(stderr,
+                 "onsac train: --resume continues a run exactly as it was configured; --set, "
+                 "--seed and --out cannot change it (start a new run with --config instead)\n");
+    return kUsageError;
+  }
+  const fs::path config_file =
+      resume ? fs::path(o.resume) / kResolvedConfigFile : fs::path(o.config);
+  if (resume && !fs::exists(fs::path(o.resume) / train::Trainer::kCheckpointFile)) {
+    std::fprintf(stderr, "onsac train: %s has no %s to resume from\n", o.resume.c_str(),
+                 train::Trainer::kCheckpointFile);
+    return kRunFailure;
+  }
+
+  std::vector<std::string> overrides = o.overrides;
+  if (o.seed) overrides.push_back("run.seed=" + std::to_string(*o.seed));
+  if (!o.out.empty()) overrides.push_back("run.out=" + toml_string(o.out));
+
+  std::unique_ptr<Job> job;
+  try {
+    job = prepare_job(config_file, overrides, resume ? fs::path(o.resume) : fs::path());
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kUsageError;
+  }
+  if (!resume) {
+    if (fs::exists(job->run_dir / train::Trainer::kCheckpointFile) && !o.force) {
+      std::fprintf(stderr,
+                   "onsac train: %s already holds a run; continue it with --resume %s, choose "
+                   "another --out, or pass --force to start over\n",
+                   job->run_dir.string().c_str(), job->run_dir.string().c_str());
+      return kUsageError;
+    }
+    write_resolved_config(*job);
+  }
+  std::fprintf(stderr, "onsac train: %s on %s, seed %llu, run directory %s\n",
+               job->algorithm.c_str(), job->task_id.c_str(),
+               static_cast<unsigned long long>(job->seed), job->run_dir.string().c_str());
+
+  train::Trainer trainer(job->schedule, job->seed, job->run_dir, *job->agent, job->make_eval_env);
+  try {
+    const auto outcome = trainer.run(resume);
+    if (outcome == train::RunOutcome::kInterrupted) return kRunFailure;
+  } catch (const train::NumericalError& e) {
+    std::fprintf(stderr, "onsac train: stopped: %s\n", e.what());
+    return kRunFailure;
+  }
+  finish_run(*job);
+  return kSuccess;
+}
+
+}  // namespace
+
+void register_train(CLI::App& app, Action& action) {
+  auto o = std::make_shared<TrainOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "train",
+      "Train an agent. Writes config.toml (the resolved config), metrics.csv/.jsonl, "
+      "checkpoint.bin, summary.json and learning_curve.png into the run directory.");
+  sub->add_option("-c,--config", o->config, "Config file (TOML)");
+  sub->add_option("--set", o->overrides,
+                  "Override a config key, e.g. --set agent.gamma=0.99 (repeatable)");
+  sub->add_option("--seed", o->seed, "Run seed (same as --set run.seed=N)");
+  sub->add_option("--out", o->out, "Run directory (same as --set run.out=DIR)");
+  sub->add_option("--resume", o->resume, "Continue the run in this directory from its checkpoint");
+  sub->add_flag("--force", o->force, "Start over in a run directory that already holds a run");
+  sub->callback([o, &action] { action = [o] { return run_train(*o); }; });
+}
+
+}  // namespace onsac::cli

@@ -1,0 +1,219 @@
+#include "run_setup.hpp"
+
+#include "algorithms.hpp"
+
+#include <onsac/config/binding.hpp>
+#include <onsac/config/diagnostics.hpp>
+#include <onsac/env/resources.hpp>
+#include <onsac/train/checkpoint.hpp>
+#include <onsac/train/trainer_config.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <variant>
+
+namespace onsac::cli {
+namespace fs = std::filesystem;
+
+std::string toml_string(const std::string& s) {
+  toml::table t;
+  t.insert("v", s);
+  std::ostringstream os;
+  os << t;
+  const std::string text = os.str();  // v = '...' or v = "..."
+  return text.substr(text.find('=') + 2);
+}
+
+env::EnvConfig evaluation_env(const env::EnvConfig& training, bool task_defaults) {
+  env::EnvConfig e = training;
+  if (!task_defaults) return e;
+  e.task = env::default_task_params(env::task_id(training.task));
+  std::visit(
+      [&](auto& fresh) {
+        using P = std::remove_cvref_t<decltype(fresh)>;
+        const P& trained = std::get<P>(training.task);
+        fresh.xml_file = trained.xml_file;
+        fresh.frame_skip = trained.frame_skip;
+        fresh.max_episode_steps = trained.max_episode_steps;
+      },
+      e.task);
+  return e;
+}
+
+namespace {
+
+toml::table task_table(const env::TaskParams& params, const fs::path& model, bool custom_model) {
+  toml::table t;
+  std::visit([&](const auto& p) { t = config::to_table(p); }, params);
+  t.insert_or_assign("id", std::string(env::task_id(params)));
+  if (custom_model) t.insert_or_assign("xml_file", fs::absolute(model).string());
+  return t;
+}
+
+}  // namespace
+
+std::unique_ptr<Job> prepare_job(const fs::path& config_file,
+                                 const std::vector<std::string>& overrides,
+                                 const fs::path& run_dir) {
+  auto job = std::make_unique<Job>();
+  job->doc = config::Document::load(config_file);
+  job->doc.apply_overrides(overrides);
+  job->config = config::read<JobConfig>(job->doc);
+  JobConfig& c = job->config;
+
+  const AlgorithmEntry* algo = find_algorithm(c.algorithm.value);
+  if (!algo) {
+    std::vector<std::string> names;
+    for (const auto& a : algorithms()) names.emplace_back(a.name);
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw config::ConfigError(config::Diagnostic{c.algorithm.where, "algorithm",
+                                                 "unknown algorithm '" + c.algorithm.value + "'",
+                                                 "known algorithms: " + known});
+  }
+  job->algorithm = c.algorithm.value;
+  job->schedule = config::bind<train::TrainSection>(c.train);
+  job->env = env::read_env_config(job->doc);
+  job->task_id = std::string(env::task_id(job->env.task));
+  job->seed = c.run.seed;
+  job->run_dir = run_dir.empty() ? c.run.directory() : run_dir;
+
+  const auto plugin_dirs = c.plugins.directories(job->doc.base_directory());
+  job->registry = std::make_unique<host::PluginRegistry>(host::search_path(plugin_dirs));
+
+  // The environment is built once now so that every problem with it (plugin, model, engine
+  // parameters, missing capabilities) is reported before the run starts.
+  try {
+    (void)env::make_env(job->env, *job->registry, job->seed);
+  } catch (const host::PluginError& e) {
+    throw config::ConfigError(
+        config::Diagnostic{job->env.plugin_where, "env.plugin", e.what(), {}});
+  }
+  const env::EnvConfig train_env = job->env;
+  const host::PluginRegistry* registry = job->registry.get();
+  const std::uint64_t seed = job->seed;
+  // Each training env gets its own reset stream; the algorithm reseeds as it needs.
+  auto env_count = std::make_shared<std::uint64_t>(0);
+  job->context.make_env = [train_env, registry, seed, env_count] {
+    return env::make_env(train_env, *registry,
+                         Rng::derive(seed, "env.train." + std::to_string((*env_count)++)).next());
+  };
+  const env::EnvConfig eval_env = evaluation_env(job->env, true);
+  job->make_eval_env = [eval_env, registry] { return env::make_env(eval_env, *registry, 0); };
+
+  job->context.agent = c.agent;
+  job->context.optimizers = c.optimizer;
+  job->context.plugins = job->registry.get();
+  job->context.seed = job->seed;
+  job->context.total_steps = job->schedule.total_steps;
+  job->agent = algo->factory(job->context);
+
+  // The resolved config: every section with its defaults, paths made absolute.
+  toml::table& r = job->resolved;
+  r.insert_or_assign("algorithm", job->algorithm);
+  r.insert_or_assign("run", config::to_table(c.run));
+  toml::table plugins;
+  toml::array paths;
+  for (const auto& d : plugin_dirs) paths.push_back(fs::absolute(d).string());
+  plugins.insert_or_assign("path", std::move(paths));
+  r.insert_or_assign("plugins", std::move(plugins));
+  toml::table envt;
+  envt.insert_or_assign("plugin", job->env.plugin);
+  bool custom_model = false;
+  std::visit([&](const auto& p) { custom_model = p.xml_file.has_value(); }, job->env.task);
+  envt.insert_or_assign("task", task_table(job->env.task, job->env.model, custom_model));
+  {
+    const auto& plugin = job->registry->find(ONSAC_PLUGIN_ENVIRONMENT, job->env.plugin);
+    envt.insert_or_assign("engine", config::resolve_params(job->env.engine, plugin.params.data(),
+                                                           plugin.params.size(), job->env.plugin)
+                                        .table()
+                                        .copy());
+  }
+  r.insert_or_assign("env", std::move(envt));
+  r.insert_or_assign("train", config::to_table(job->schedule));
+  for (auto&& [k, v] : job->context.resolved) r.insert_or_assign(k.str(), v);
+  return job;
+}
+
+void write_resolved_config(const Job& job) {
+  fs::create_directories(job.run_dir);
+  std::string text =
+      "# The resolved configuration of this run: every key, defaults included.\n"
+      "# Repeat the run with: onsac train --config " +
+      (job.run_dir / kResolvedConfigFile).string() + " --out <new dir>\n";
+  text += config::format_toml(job.resolved);
+  train::write_file_atomically(job.run_dir / kResolvedConfigFile, text);
+}
+
+void finish_run(const Job& job) {
+  // summary.json from the last rows of metrics.csv.
+  std::ifstream in(job.run_dir / "metrics.csv");
+  std::string header, line, last, last_eval;
+  std::getline(in, header);
+  std::vector<std::string> cols;
+  {
+    std::stringstream ss(header);
+    std::string c;
+    while (std::getline(ss, c, ',')) cols.push_back(c);
+  }
+  auto split = [](const std::string& l) {
+    std::vector<std::string> v;
+    std::stringstream ss(l);
+    std::string x;
+    while (std::getline(ss, x, ',')) v.push_back(x);
+    if (!l.empty() && l.back() == ',') v.emplace_back();
+    return v;
+  };
+  nlohmann::json summary;
+  summary["algorithm"] = job.algorithm;
+  summary["task"] = job.task_id;
+  summary["seed"] = job.seed;
+  double best = -INFINITY;
+  std::vector<std::string> final_row, final_eval;
+  std::size_t eval_col = cols.size();
+  for (std::size_t i = 0; i < cols.size(); ++i)
+    if (cols[i] == "eval_return") eval_col = i;
+  while (std::getline(in, line)) {
+    auto v = split(line);
+    final_row = v;
+    if (eval_col < v.size() && !v[eval_col].empty()) {
+      final_eval = v;
+      best = std::max(best, std::stod(v[eval_col]));
+    }
+  }
+  for (std::size_t i = 0; i < cols.size() && i < final_row.size(); ++i)
+    if (cols[i] == "env_steps" || cols[i] == "wall_time" || cols[i] == "iteration")
+      summary[cols[i]] = final_row[i].empty() ? 0.0 : std::stod(final_row[i]);
+  if (!final_eval.empty()) {
+    for (std::size_t i = 0; i < cols.size() && i < final_eval.size(); ++i)
+      if (cols[i].rfind("eval_", 0) == 0 && !final_eval[i].empty())
+        summary["final_" + cols[i]] = std::stod(final_eval[i]);
+    summary["best_eval_return"] = best;
+  }
+  train::write_file_atomically(job.run_dir / "summary.json", summary.dump(2) + "\n");
+  std::fprintf(stderr, "onsac train: summary: %s\n", summary.dump().c_str());
+
+  if (!job.schedule.plot) return;
+  fs::path script;
+  try {
+    script = env::find_data_file("scripts/plot_run.py");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "onsac train: no plot: %s\n", e.what());
+    return;
+  }
+  // Debian's interpreter, where python3-matplotlib lives, even when another python3 is first on
+  // PATH.
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd = python + " '" + script.string() + "' '" + job.run_dir.string() + "' 1>&2";
+  if (std::system(cmd.c_str()) != 0)
+    std::fprintf(stderr,
+                 "onsac train: the learning-curve plot failed (is python3-matplotlib installed?); "
+                 "the run itself is complete\n");
+}
+
+}  // namespace onsac::cli
