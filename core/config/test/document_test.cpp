@@ -141,6 +141,15 @@ TEST(Document, OverrideErrorsAreReportedAsSet) {
             "--set run.sede: error: run.sede: unknown key 'sede' in [run]; did you mean 'seed'?");
 }
 
+TEST(Document, TablesCreatedByAnOverrideAreLocatedThere) {
+  auto doc = Document::parse("[run]\nseed = 1\n", "o.toml");
+  doc.apply_override("optimizer.actor.learning_rate=0.1");
+  const auto e = error_of([&] { (void)read<RunConfig>(doc); });
+  EXPECT_EQ(std::string(e.what()),
+            "--set optimizer.actor.learning_rate: error: optimizer.actor.plugin: missing required "
+            "key 'plugin' in [optimizer.actor]");
+}
+
 TEST(Document, OverrideErrorsComeAfterFileErrors) {
   auto doc = Document::parse("[run]\nname = 3\n", "o.toml");
   doc.apply_override("run.seed=-1");
