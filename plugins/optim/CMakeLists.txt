@@ -28,3 +28,12 @@ endfunction()
 add_subdirectory(sgd)
 add_subdirectory(adam)
 add_subdirectory(rmsprop)
+
+# Time of one step at the sizes of ON-SAC's networks: build/bin/onsac_optim_bench.
+if(ONSAC_BUILD_BENCHMARKS)
+  add_executable(onsac_optim_bench bench/optim_bench.cpp)
+  target_link_libraries(onsac_optim_bench PRIVATE onsac_optim_sgd_impl onsac_optim_adam_impl
+                                                  onsac_optim_rmsprop_impl benchmark::benchmark
+                                                  onsac::warnings)
+  target_compile_options(onsac_optim_bench PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+endif()

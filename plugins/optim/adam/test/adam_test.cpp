@@ -75,6 +75,8 @@ struct Variant {
   AdamOptions options;
   double param_amplitude;
 };
+// Names the variant in failure messages (instead of its bytes).
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
 const Variant kVariants[] = {
     {"default", options(3e-4, 0.9, 0.999, 1e-8, 0.0, true, 0.0), 0.0},
@@ -104,6 +106,7 @@ TEST_P(AdamVariant, MatchesPublishedRule) {
     s.param_amplitude = amplitude;
     const Comparison c = test::compare(o, ref, g, s);
     EXPECT_LT(c.max_error, kMaxRelativeError) << "amplitude " << amplitude << ": " << c;
+    test::record_error(amplitude == 0.0 ? "max_error_zero_params" : "max_error_random_params", c);
     EXPECT_GT(c.nonzero_checked, g.size() * test::kParams / 2);
     EXPECT_EQ(o.step_count(), g.size());
   }

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -136,9 +137,8 @@ struct Comparison {
 // the same rule evaluated on absolute values (see Reference): where nothing cancels the floor is
 // below |reference| and the check is a plain 1e-6 relative one (these are most elements, and all of
 // them for the rules without momentum); where something cancels the check is an absolute bound of
-// kMaxRelativeError * kFloorFraction * scale = 2.5e-7 * scale, about 4 ulp of the magnitudes that
-// were combined. (Measured with this suite: at most about 1.5 ulp of scale; float32 arithmetic
-// instead of double reaches 4-5 ulp, mostly from the float32 rounding of the decay constants.)
+// kMaxRelativeError * kFloorFraction * scale = 2.5e-7 * scale, about 2-4 ulp of the magnitudes
+// that were combined. (Measured, see plugins/optim/README.md: at most 1.3e-7 * scale.)
 constexpr double kMaxRelativeError = 1e-6;
 constexpr double kFloorFraction = 0.25;
 
@@ -186,6 +186,13 @@ Comparison compare(Optimizer& o, Ref& ref, const Sequence& g, const RunSetup& se
 inline std::ostream& operator<<(std::ostream& os, const Comparison& c) {
   return os << "max relative error " << c.max_error << " at step " << c.step << ", element "
             << c.element << ": " << c.value << " vs reference " << c.reference;
+}
+
+// Records the measured error as a test property (visible with --gtest_output=json:FILE).
+inline void record_error(const char* key, const Comparison& c) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3e", c.max_error);
+  ::testing::Test::RecordProperty(key, text);
 }
 
 // ---- contract checks that do not depend on the update rule ----

@@ -93,6 +93,8 @@ struct Variant {
   const char* name;
   RmspropOptions options;
 };
+// Names the variant in failure messages (instead of its bytes).
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
 const Variant kVariants[] = {
     {"onsac_actor", options(3e-4, 0.9, 1e-8, true, 0.0, 0.0, false, false)},
@@ -123,6 +125,7 @@ TEST_P(RmspropVariant, MatchesPublishedRule) {
     s.param_amplitude = amplitude;
     const Comparison c = test::compare(o, ref, g, s);
     EXPECT_LT(c.max_error, kMaxRelativeError) << "amplitude " << amplitude << ": " << c;
+    test::record_error(amplitude == 0.0 ? "max_error_zero_params" : "max_error_random_params", c);
     EXPECT_GT(c.nonzero_checked, g.size() * test::kParams / 2);
     EXPECT_EQ(o.step_count(), g.size());
   }

@@ -75,6 +75,8 @@ struct Variant {
   const char* name;
   SgdOptions options;
 };
+// Names the variant in failure messages (instead of its bytes).
+void PrintTo(const Variant& v, std::ostream* os) { *os << v.name; }
 
 const Variant kVariants[] = {
     {"plain", options(0.01, 0.0, false, 0.0)},
@@ -98,6 +100,7 @@ TEST_P(SgdVariant, MatchesTorchRule) {
     s.param_amplitude = amplitude;
     const Comparison c = test::compare(o, ref, g, s);
     EXPECT_LT(c.max_error, kMaxRelativeError) << "amplitude " << amplitude << ": " << c;
+    test::record_error(amplitude == 0.0 ? "max_error_zero_params" : "max_error_random_params", c);
     EXPECT_GT(c.nonzero_checked, g.size() * test::kParams / 2);
     EXPECT_EQ(o.step_count(), g.size());
   }
