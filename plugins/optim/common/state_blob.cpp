@@ -42,6 +42,7 @@ void write_state_blob(std::byte* out, const StateKind& kind, std::uint64_t steps
   std::memcpy(out, &h, sizeof h);
   std::byte* p = out + sizeof h;
   for (std::span<const float> a : arrays) {
+    if (a.empty()) continue;  // an empty vector's data() may be null, which memcpy must not get
     std::memcpy(p, a.data(), a.size_bytes());
     p += a.size_bytes();
   }
@@ -63,6 +64,7 @@ bool read_state_blob(const std::byte* in, std::size_t bytes, const StateKind& ki
   }
   const std::byte* p = in + sizeof h;
   for (std::span<float> a : arrays) {
+    if (a.empty()) continue;
     std::memcpy(a.data(), p, a.size_bytes());
     p += a.size_bytes();
   }

@@ -78,8 +78,8 @@ class Rmsprop final : public Optimizer {
   bool load_state(const std::byte* in, std::size_t bytes) noexcept override;
 
  private:
-  bool has_momentum() const noexcept { return !buf_.empty(); }
-  bool centered() const noexcept { return !mu_.empty(); }
+  bool has_momentum() const noexcept { return options_.momentum > 0.0; }
+  bool centered() const noexcept { return options_.centered; }
 
   std::size_t count_;
   RmspropOptions options_;

@@ -49,7 +49,7 @@ Sgd::Sgd(std::size_t count, const SgdOptions& options)
 void Sgd::step(float* __restrict params, const float* __restrict grads) noexcept {
   const std::size_t n = count_;
   const double lr = lr_;
-  if (buf_.empty()) {
+  if (!has_momentum()) {
     for (std::size_t i = 0; i < n; ++i) params[i] = static_cast<float>(params[i] - lr * grads[i]);
   } else {
     const double m = options_.momentum;
@@ -72,12 +72,12 @@ void Sgd::reset() noexcept {
 }
 
 std::size_t Sgd::state_bytes() const noexcept {
-  return state_blob_bytes(state_kind(count_, !buf_.empty()));
+  return state_blob_bytes(state_kind(count_, has_momentum()));
 }
 
 void Sgd::save_state(std::byte* out) const noexcept {
-  const StateKind kind = state_kind(count_, !buf_.empty());
-  if (buf_.empty()) {
+  const StateKind kind = state_kind(count_, has_momentum());
+  if (!has_momentum()) {
     write_state_blob(out, kind, steps_, {});
   } else {
     write_state_blob(out, kind, steps_, {std::span<const float>(buf_)});
@@ -85,10 +85,11 @@ void Sgd::save_state(std::byte* out) const noexcept {
 }
 
 bool Sgd::load_state(const std::byte* in, std::size_t bytes) noexcept {
-  const StateKind kind = state_kind(count_, !buf_.empty());
+  const StateKind kind = state_kind(count_, has_momentum());
   std::uint64_t steps = 0;
-  const bool ok = buf_.empty() ? read_state_blob(in, bytes, kind, steps, {})
-                               : read_state_blob(in, bytes, kind, steps, {std::span<float>(buf_)});
+  const bool ok = !has_momentum()
+                      ? read_state_blob(in, bytes, kind, steps, {})
+                      : read_state_blob(in, bytes, kind, steps, {std::span<float>(buf_)});
   if (ok) steps_ = static_cast<std::size_t>(steps);
   return ok;
 }

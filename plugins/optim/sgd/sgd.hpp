@@ -61,11 +61,13 @@ class Sgd final : public Optimizer {
   bool load_state(const std::byte* in, std::size_t bytes) noexcept override;
 
  private:
+  bool has_momentum() const noexcept { return options_.momentum > 0.0; }
+
   std::size_t count_;
   SgdOptions options_;
   double lr_;
   std::size_t steps_ = 0;
-  std::vector<float> buf_;  // momentum buffer; empty when momentum == 0
+  std::vector<float> buf_;  // momentum buffer; empty without momentum
 };
 
 }  // namespace onsac::optim

@@ -215,6 +215,21 @@ TEST(Adam, RejectsInvalidOptions) {
   EXPECT_NO_THROW(Adam(4, options(1e-3, 0.0, 0.0, 1e-8, 0.0, false, 0.0)));
 }
 
+// An optimizer of no parameters is degenerate but consistent: it steps, counts and round-trips its
+// (header-only) state, and refuses the state of a non-empty one.
+TEST(Adam, ZeroSizeIsConsistent) {
+  Adam o(0, AdamOptions{});
+  o.step(nullptr, nullptr);
+  EXPECT_EQ(o.step_count(), 1u);
+  const auto blob = test::save(o);
+  EXPECT_EQ(blob.size(), kStateHeaderBytes);
+  Adam fresh(0, AdamOptions{});
+  EXPECT_TRUE(fresh.load_state(blob.data(), blob.size()));
+  EXPECT_EQ(fresh.step_count(), 1u);
+  const auto other = test::save(Adam(1, AdamOptions{}));
+  EXPECT_FALSE(fresh.load_state(other.data(), other.size()));
+}
+
 // ---- the plugin module, through its C entry ----
 
 TEST(AdamPlugin, EntryDescribesThePlugin) {

@@ -277,6 +277,21 @@ TEST(Rmsprop, RejectsInvalidOptions) {
   EXPECT_NO_THROW(Rmsprop(4, options(1e-3, 0.0, 1e-8, false, 0.0, 0.5, true, true)));
 }
 
+// An optimizer of no parameters is degenerate but consistent: it steps, counts and round-trips its
+// (header-only) state, and refuses the state of a non-empty one.
+TEST(Rmsprop, ZeroSizeIsConsistent) {
+  Rmsprop o(0, options(1e-3, 0.9, 1e-8, true, 0.0, 0.5, false, true));
+  o.step(nullptr, nullptr);
+  EXPECT_EQ(o.step_count(), 1u);
+  const auto blob = test::save(o);
+  EXPECT_EQ(blob.size(), kStateHeaderBytes);
+  Rmsprop fresh(0, options(1e-3, 0.9, 1e-8, true, 0.0, 0.5, false, true));
+  EXPECT_TRUE(fresh.load_state(blob.data(), blob.size()));
+  EXPECT_EQ(fresh.step_count(), 1u);
+  const auto other = test::save(Rmsprop(1, options(1e-3, 0.9, 1e-8, true, 0.0, 0.5, false, true)));
+  EXPECT_FALSE(fresh.load_state(other.data(), other.size()));
+}
+
 // ---- the plugin module, through its C entry ----
 
 TEST(RmspropPlugin, EntryDescribesThePlugin) {

@@ -203,6 +203,21 @@ TEST(Sgd, RejectsInvalidOptions) {
   EXPECT_NO_THROW(Sgd(4, options(0.1, 0.9, true, 0.0)));
 }
 
+// An optimizer of no parameters is degenerate but consistent: it steps, counts and round-trips its
+// (header-only) state, and refuses the state of a non-empty one.
+TEST(Sgd, ZeroSizeIsConsistent) {
+  Sgd o(0, options(0.01, 0.9, false, 0.0));
+  o.step(nullptr, nullptr);
+  EXPECT_EQ(o.step_count(), 1u);
+  const auto blob = test::save(o);
+  EXPECT_EQ(blob.size(), kStateHeaderBytes);
+  Sgd fresh(0, options(0.01, 0.9, false, 0.0));
+  EXPECT_TRUE(fresh.load_state(blob.data(), blob.size()));
+  EXPECT_EQ(fresh.step_count(), 1u);
+  const auto other = test::save(Sgd(1, options(0.01, 0.9, false, 0.0)));
+  EXPECT_FALSE(fresh.load_state(other.data(), other.size()));
+}
+
 // ---- the plugin module, through its C entry ----
 
 TEST(SgdPlugin, EntryDescribesThePlugin) {
