@@ -1,0 +1,126 @@
+#include <onsac/agents/onsac/critics.hpp>
+
+#include <onsac/nn/parameters.hpp>
+
+#include <stdexcept>
+
+namespace onsac::agents {
+
+Critics::Critics(const nn::MlpSpec& spec, int members, bool fused, nn::ThreadPool* pool)
+    : spec_(spec), K_(members) {
+  if (members < 1) throw std::invalid_argument("Critics: at least one critic");
+  if (fused) {
+    ensemble_ = std::make_unique<nn::Ensemble<float>>(spec, members, pool);
+    n_ = static_cast<std::size_t>(ensemble_->num_params());
+  } else {
+    const auto p = static_cast<std::size_t>(nn::Mlp<float>::num_params(spec));
+    n_ = p * static_cast<std::size_t>(members);
+    params_.assign(n_, 0.0f);
+    grads_.assign(n_, 0.0f);
+    for (int k = 0; k < members; ++k) {
+      const std::size_t off = p * static_cast<std::size_t>(k);
+      mlps_.push_back(
+          std::make_unique<nn::Mlp<float>>(spec, std::span<float>(params_.data() + off, p),
+                                           std::span<float>(grads_.data() + off, p), pool));
+    }
+  }
+}
+
+float* Critics::params_ptr() const noexcept {
+  return ensemble_ ? const_cast<float*>(ensemble_->params().data())
+                   : const_cast<float*>(params_.data());
+}
+float* Critics::grads_ptr() const noexcept {
+  return ensemble_ ? const_cast<float*>(ensemble_->grads().data())
+                   : const_cast<float*>(grads_.data());
+}
+
+void Critics::init(Rng& rng) {
+  if (ensemble_) {
+    ensemble_->init(rng);
+  } else {
+    for (auto& m : mlps_) m->init(rng);
+  }
+}
+
+void Critics::reserve(nn::Index cols) {
+  if (ensemble_) {
+    ensemble_->reserve(cols);
+    return;
+  }
+  for (auto& m : mlps_) m->reserve(cols);
+  if (out_.cols() < cols) {
+    out_.resize(K_, cols);
+    drow_.resize(1, cols);
+    dx_.resize(spec_.input_dim, cols);
+  }
+}
+
+nn::ConstMatrixMap<float> Critics::forward(const nn::ConstMatrixRef<float>& X) {
+  cols_ = X.cols();
+  if (ensemble_) return ensemble_->forward(X);
+  reserve(cols_);
+  for (int k = 0; k < K_; ++k)
+    out_.row(k).head(cols_) = mlps_[static_cast<std::size_t>(k)]->forward(X);
+  return output();
+}
+
+void Critics::forward_member(int k, const nn::ConstMatrixRef<float>& X) {
+  if (ensemble_) throw std::logic_error("Critics::forward_member needs the separate layout");
+  cols_ = X.cols();
+  reserve(cols_);
+  out_.row(k).head(cols_) = mlps_[static_cast<std::size_t>(k)]->forward(X);
+}
+
+nn::ConstMatrixMap<float> Critics::output() const noexcept {
+  if (ensemble_) return ensemble_->output();
+  return {out_.data(), K_, cols_, Eigen::OuterStride<>(out_.outerStride())};
+}
+
+void Critics::backward(const nn::ConstMatrixRef<float>& dY) {
+  if (ensemble_) {
+    ensemble_->backward(dY, nn::GradMode::overwrite);
+    return;
+  }
+  const nn::Index b = dY.cols();
+  for (int k = 0; k < K_; ++k) {
+    drow_.leftCols(b) = dY.row(k);
+    mlps_[static_cast<std::size_t>(k)]->backward(drow_.leftCols(b), nn::GradMode::overwrite);
+  }
+}
+
+void Critics::backward_input(const nn::ConstMatrixRef<float>& dY, nn::MatrixRef<float> dX) {
+  if (ensemble_) {
+    ensemble_->backward(dY, nn::GradMode::skip, dX);
+    return;
+  }
+  const nn::Index b = dY.cols();
+  for (int k = 0; k < K_; ++k) {
+    drow_.leftCols(b) = dY.row(k);
+    auto& m = *mlps_[static_cast<std::size_t>(k)];
+    if (k == 0) {
+      m.backward(drow_.leftCols(b), nn::GradMode::skip, dX);
+    } else {
+      m.backward(drow_.leftCols(b), nn::GradMode::skip, dx_.leftCols(b));
+      dX += dx_.leftCols(b);
+    }
+  }
+}
+
+void Critics::get_member(int k, nn::Mlp<float>& out) const {
+  if (ensemble_) {
+    ensemble_->get_member(k, out);
+  } else {
+    out.set_params(mlps_[static_cast<std::size_t>(k)]->params());
+  }
+}
+
+void Critics::polyak_update(const Critics& source, float tau) {
+  nn::polyak_update(params(), source.params(), tau);
+}
+
+void Critics::copy_params_from(const Critics& source) {
+  nn::copy_params(source.params(), params());
+}
+
+}  // namespace onsac::agents
