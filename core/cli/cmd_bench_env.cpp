@@ -81,7 +81,7 @@ int run_bench_env(const BenchEnvOptions& o) {
   std::unique_ptr<env::Env> environment;
   try {
     config::Document doc = config::Document::load(o.config);
-    doc.apply_overrides(o.sets);
+    doc.apply_overrides(env::expand_env_overrides(doc, o.sets));
     cfg = env::read_env_config(doc);
     const auto root = config::bind<BenchRoot>(doc.table());
     host::PluginRegistry registry(

@@ -141,7 +141,7 @@ int run_rollout(const RolloutOptions& o) {
   std::uint64_t seed = 0;
   try {
     config::Document doc = config::Document::load(o.config);
-    doc.apply_overrides(o.sets);
+    doc.apply_overrides(env::expand_env_overrides(doc, o.sets));
     const env::EnvConfig env_config = env::read_env_config(doc);
     const auto root = config::bind<RolloutRoot>(doc.table());
     seed = o.seed.value_or(root.run.seed);

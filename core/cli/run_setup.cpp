@@ -2,6 +2,7 @@
 
 #include "algorithms.hpp"
 
+#include <onsac/common/suggest.hpp>
 #include <onsac/config/binding.hpp>
 #include <onsac/config/diagnostics.hpp>
 #include <onsac/env/resources.hpp>
@@ -66,19 +67,34 @@ std::unique_ptr<Job> prepare_job(const fs::path& config_file,
   job->config = config::read<JobConfig>(job->doc);
   JobConfig& c = job->config;
 
+  // The sections are checked independently and every problem is reported at once.
+  std::vector<config::Diagnostic> problems;
+  const auto collect = [&](auto&& check) {
+    try {
+      check();
+    } catch (const config::ConfigError& e) {
+      problems.insert(problems.end(), e.diagnostics().begin(), e.diagnostics().end());
+    }
+  };
   const AlgorithmEntry* algo = find_algorithm(c.algorithm.value);
   if (!algo) {
     std::vector<std::string> names;
-    for (const auto& a : algorithms()) names.emplace_back(a.name);
     std::string known;
-    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-    throw config::ConfigError(config::Diagnostic{c.algorithm.where, "algorithm",
-                                                 "unknown algorithm '" + c.algorithm.value + "'",
-                                                 "known algorithms: " + known});
+    for (const auto& a : algorithms()) {
+      names.emplace_back(a.name);
+      known += (known.empty() ? "" : ", ") + std::string(a.name);
+    }
+    const auto near = closest_match(c.algorithm.value, names);
+    problems.push_back(
+        config::Diagnostic{c.algorithm.where, "algorithm",
+                           "unknown algorithm '" + c.algorithm.value + "'" +
+                               (near ? "; did you mean '" + *near + "'?" : std::string()),
+                           "known algorithms: " + known});
   }
+  collect([&] { job->schedule = config::bind<train::TrainSection>(c.train); });
+  collect([&] { job->env = env::read_env_config(job->doc); });
+  if (!problems.empty()) throw config::ConfigError(std::move(problems));
   job->algorithm = c.algorithm.value;
-  job->schedule = config::bind<train::TrainSection>(c.train);
-  job->env = env::read_env_config(job->doc);
   job->task_id = std::string(env::task_id(job->env.task));
   job->seed = c.run.seed;
   job->run_dir = run_dir.empty() ? c.run.directory() : run_dir;

@@ -4,3 +4,8 @@ add_dependencies(onsac_cli_test onsac onsac_test_plugins)
 target_compile_definitions(onsac_cli_test PRIVATE
   ONSAC_EXE="$<TARGET_FILE:onsac>"
   ONSAC_TEST_PLUGIN_ROOT="${CMAKE_BINARY_DIR}/test-plugins")
+
+onsac_add_gtest(onsac_train_cli_test SOURCES train_command_test.cpp
+  LIBRARIES onsac::train LABELS integration)
+add_dependencies(onsac_train_cli_test onsac onsac_physics_mujoco)
+target_compile_definitions(onsac_train_cli_test PRIVATE ONSAC_EXE="$<TARGET_FILE:onsac>")

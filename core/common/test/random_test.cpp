@@ -32,7 +32,7 @@ TEST(Rng, XoshiroStepMatchesReferenceAlgorithm) {
   }
   // The first output for {1,2,3,4} is 11520 (= rotl(2*5,7)*9), the published first value.
   Rng q(0);
-  q.set_state(Rng::State{{1, 2, 3, 4}, 0.0, false});
+  q.set_state(Rng::State{{1, 2, 3, 4}, 0.0, 0});
   EXPECT_EQ(q.next(), 11520u);
 }
 

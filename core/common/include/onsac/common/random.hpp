@@ -85,17 +85,21 @@ class Rng {
   }
   double normal(double mean, double stddev) noexcept { return mean + stddev * normal(); }
 
-  // The full state, for checkpoints (4 words of xoshiro, the cached normal and its flag).
+  // The full state, for checkpoints (4 words of xoshiro, the cached normal and its flag). No
+  // padding, so its bytes are fully determined by the state (checkpoints compare bitwise).
   struct State {
     std::array<std::uint64_t, 4> s;
     double spare;
-    bool has_spare;
+    std::uint64_t has_spare;
   };
-  State state() const noexcept { return State{s_, spare_, has_spare_}; }
+  static_assert(sizeof(State) == 6 * sizeof(std::uint64_t));
+  State state() const noexcept {
+    return State{s_, has_spare_ ? spare_ : 0.0, has_spare_ ? 1u : 0u};
+  }
   void set_state(const State& st) noexcept {
     s_ = st.s;
     spare_ = st.spare;
-    has_spare_ = st.has_spare;
+    has_spare_ = st.has_spare != 0;
   }
 
   friend bool operator==(const Rng& a, const Rng& b) noexcept {

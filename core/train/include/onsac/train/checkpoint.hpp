@@ -30,7 +30,8 @@ class Checkpoint {
  public:
   static constexpr std::uint32_t kFormatVersion = 1;
 
-  // Raw bytes of a section (replaces an existing one).
+  // Raw bytes of a section (replaces an existing one). Values and arrays are stored as their
+  // object representation: give types without padding, or checkpoints stop comparing bitwise.
   void put(const std::string& name, std::span<const std::byte> bytes);
   template <class T>
   requires std::is_trivially_copyable_v<T>

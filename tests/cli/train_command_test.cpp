@@ -1,0 +1,238 @@
+// `onsac train` through the real executable: configuration errors, determinism, the resolved
+// config, and resuming a run killed with SIGKILL. The algorithm here is the random baseline (fast
+// and fully seeded); the agents' own tests repeat the resume check with their learners.
+#include "run_command.hpp"
+
+#include <onsac/train/checkpoint.hpp>
+
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace onsac::test {
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kOnsac = ONSAC_EXE;
+
+fs::path scratch(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("onsac_train_cli_" + std::to_string(getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+fs::path write_config(const fs::path& dir, const std::string& text) {
+  const fs::path f = dir / "job.toml";
+  std::ofstream(f) << text;
+  return f;
+}
+
+const char* kRandomJob = R"(algorithm = "random"
+[env]
+task = "Hopper-v5"
+[train]
+total_steps = 10000
+eval_interval = 5000
+eval_episodes = 2
+checkpoint_interval = 3000
+plot = false
+)";
+
+std::string train(const fs::path& config, const fs::path& out, const std::string& extra = "") {
+  return quoted(kOnsac) + " train --config " + quoted(config.string()) + " --out " +
+         quoted(out.string()) + " " + extra;
+}
+
+// metrics.csv without the columns that measure time.
+std::string metrics_without_time(const fs::path& run) {
+  std::ifstream in(run / "metrics.csv");
+  std::string line, out;
+  std::vector<bool> keep;
+  bool header = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (header) {
+      for (const auto& h : cells) keep.push_back(h != "wall_time" && h != "env_steps_per_s");
+      header = false;
+    }
+    for (size_t i = 0; i < cells.size(); ++i)
+      if (i < keep.size() && keep[i]) out += cells[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+void expect_same_checkpoints(const fs::path& a, const fs::path& b) {
+  const auto ca = train::Checkpoint::read(a / "checkpoint.bin");
+  const auto cb = train::Checkpoint::read(b / "checkpoint.bin");
+  ASSERT_EQ(ca.names(), cb.names());
+  for (const auto& name : ca.names()) {
+    if (name == "time/wall_time") continue;
+    const auto x = ca.get(name), y = cb.get(name);
+    ASSERT_EQ(x.size(), y.size()) << name;
+    EXPECT_TRUE(std::equal(x.begin(), x.end(), y.begin())) << "section " << name << " differs";
+  }
+}
+
+TEST(TrainCommand, MisspelledKeyIsReportedWithPositionAndSuggestion) {
+  const auto dir = scratch("typo");
+  const auto cfg = write_config(dir, std::string(kRandomJob) + "eval_episods = 3\n");
+  const auto r = run_command(train(cfg, dir / "run"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(cfg.string() + ":10:1: error: train.eval_episods: unknown key"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("did you mean 'eval_episodes'?"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run")) << "nothing may be written for a bad config";
+}
+
+TEST(TrainCommand, WrongTypeAndOutOfRangeAreReportedTogether) {
+  const auto dir = scratch("types");
+  const auto cfg = write_config(dir, R"(algorithm = "random"
+[env]
+task = "Hopper-v5"
+[train]
+total_steps = "many"
+eval_episodes = 0
+)");
+  const auto r = run_command(train(cfg, dir / "run"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(cfg.string() + ":5:15: error: train.total_steps:"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("got a string"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(cfg.string() + ":6:17: error: train.eval_episodes:"), std::string::npos)
+      << r.output;
+}
+
+TEST(TrainCommand, OverridesAreCheckedLikeTheFile) {
+  const auto dir = scratch("set");
+  const auto cfg = write_config(dir, kRandomJob);
+  const auto r = run_command(train(cfg, dir / "run", "--set train.total_steps=-5"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--set train.total_steps"), std::string::npos) << r.output;
+  const auto u = run_command(train(cfg, dir / "run", "--set agent.episodes_per_iteraton=2"));
+  EXPECT_EQ(u.exit_code, 2) << u.output;
+  EXPECT_NE(u.output.find("did you mean 'episodes_per_iteration'?"), std::string::npos) << u.output;
+}
+
+TEST(TrainCommand, UnknownTaskAndAlgorithmNameTheFix) {
+  const auto dir = scratch("names");
+  const auto cfg = write_config(dir, R"(algorithm = "randon"
+[env]
+task = "Hoper-v5"
+)");
+  const auto r = run_command(train(cfg, dir / "run"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("job.toml:1:13: error: algorithm: unknown algorithm 'randon'"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("did you mean 'random'?"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("job.toml:3:8: error: env.task:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Hopper-v5"), std::string::npos) << r.output;
+}
+
+TEST(TrainCommand, SameSeedSameMetricsAndTheResolvedConfigRepeatsTheRun) {
+  const auto dir = scratch("determinism");
+  const auto cfg = write_config(dir, kRandomJob);
+  ASSERT_EQ(run_command(train(cfg, dir / "a", "--seed 7")).exit_code, 0);
+  ASSERT_EQ(run_command(train(cfg, dir / "b", "--seed 7")).exit_code, 0);
+  ASSERT_EQ(run_command(train(cfg, dir / "c", "--seed 8")).exit_code, 0);
+  const std::string a = metrics_without_time(dir / "a");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_EQ(a, metrics_without_time(dir / "b"));
+  EXPECT_NE(a, metrics_without_time(dir / "c"));
+  expect_same_checkpoints(dir / "a", dir / "b");
+
+  // The resolved config holds every default and repeats the run exactly.
+  const auto again = run_command(quoted(kOnsac) + " train --config " +
+                                 quoted((dir / "a" / "config.toml").string()) + " --out " +
+                                 quoted((dir / "a2").string()));
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(a, metrics_without_time(dir / "a2"));
+  std::ifstream resolved(dir / "a" / "config.toml");
+  std::stringstream text;
+  text << resolved.rdbuf();
+  EXPECT_NE(text.str().find("reset_noise_scale = 0.005"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("seed = 7"), std::string::npos) << text.str();
+  EXPECT_TRUE(fs::exists(dir / "a" / "summary.json"));
+}
+
+TEST(TrainCommand, ExistingRunIsNotOverwrittenWithoutForce) {
+  const auto dir = scratch("exists");
+  const auto cfg = write_config(dir, kRandomJob);
+  ASSERT_EQ(run_command(train(cfg, dir / "a")).exit_code, 0);
+  const auto again = run_command(train(cfg, dir / "a"));
+  EXPECT_EQ(again.exit_code, 2) << again.output;
+  EXPECT_NE(again.output.find("--resume"), std::string::npos) << again.output;
+  EXPECT_EQ(run_command(train(cfg, dir / "a", "--force")).exit_code, 0);
+}
+
+TEST(TrainCommand, RunKilledWithSigkillResumesToTheSameResult) {
+  const auto dir = scratch("resume");
+  const auto cfg = write_config(dir, R"(algorithm = "random"
+[env]
+task = "Hopper-v5"
+[train]
+total_steps = 100000
+eval_interval = 20000
+eval_episodes = 2
+checkpoint_interval = 10000
+plot = false
+[agent]
+episodes_per_iteration = 20
+)");
+  ASSERT_EQ(run_command(train(cfg, dir / "whole")).exit_code, 0);
+
+  // The same run, killed as soon as its first checkpoint exists.
+  const fs::path killed = dir / "killed";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string c = cfg.string(), o = killed.string();
+    execl(kOnsac.c_str(), kOnsac.c_str(), "train", "--config", c.c_str(), "--out", o.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(killed / "checkpoint.bin") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed";
+  const auto before = train::Checkpoint::read(killed / "checkpoint.bin");
+  EXPECT_LT(before.get_value<std::uint64_t>("trainer/env_steps"), 100000u);
+
+  const auto resumed = run_command(quoted(kOnsac) + " train --resume " + quoted(killed.string()));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  expect_same_checkpoints(dir / "whole", killed);
+  EXPECT_EQ(metrics_without_time(dir / "whole"), metrics_without_time(killed));
+}
+
+TEST(TrainCommand, ResumeRefusesChangesAndMissingCheckpoints) {
+  const auto dir = scratch("resume_errors");
+  const auto r = run_command(quoted(kOnsac) + " train --resume " + quoted((dir / "none").string()));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const auto s = run_command(quoted(kOnsac) + " train --resume " + quoted(dir.string()) +
+                             " --set train.total_steps=5");
+  EXPECT_EQ(s.exit_code, 2) << s.output;
+}
+
+}  // namespace
+}  // namespace onsac::test
