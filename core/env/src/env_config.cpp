@@ -3,6 +3,7 @@
 #include <onsac/env/env_config.hpp>
 #include <onsac/env/resources.hpp>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -69,6 +70,24 @@ TaskParams task_params(const Located<std::string>& id) {
 }
 
 }  // namespace
+
+std::vector<std::string> expand_env_overrides(const config::Document& doc,
+                                              std::span<const std::string> overrides) {
+  std::vector<std::string> out(overrides.begin(), overrides.end());
+  const auto* task = doc.root().at_path("env.task").as_string();
+  if (!task) return out;
+  const bool sets_parameter = std::any_of(overrides.begin(), overrides.end(), [](const auto& o) {
+    return o.rfind("env.task.", 0) == 0;
+  });
+  if (sets_parameter) {
+    toml::table t;
+    t.insert("id", task->get());
+    std::string inline_table = "env.task=";
+    inline_table.append(config::format_value(t));
+    out.insert(out.begin(), inline_table);
+  }
+  return out;
+}
 
 EnvConfig read_env_config(const config::Document& doc) {
   const Root root = config::bind<Root>(doc.table());

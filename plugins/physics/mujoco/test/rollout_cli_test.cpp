@@ -161,6 +161,10 @@ TEST(RolloutCli, MinimalEnvOnlyConfigAndConfigErrors) {
   CliRun r = run(base);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(read_csv(tmp() / "ip_out.csv").size(), 5u);
+  // A task parameter set on the command line over the short form.
+  r = run(base + " --set env.task.reset_noise_scale=0");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(read_csv(tmp() / "ip_out.csv")[1][4], "0");  // the slider exactly at its reference
   std::ofstream(config) << "[env]\nplugin = \"mujoco\"\ntask = \"InvertedPendulum-v5\"\nfoo = 1\n";
   r = run(base);
   EXPECT_EQ(r.code, 2);

@@ -24,7 +24,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace onsac::env {
 
@@ -40,6 +42,12 @@ struct EnvConfig {
 // values); every problem is thrown as one config::ConfigError with file:line:column. Other
 // top-level tables are ignored.
 EnvConfig read_env_config(const config::Document& doc);
+
+// The --set overrides to apply to `doc`: when the file uses the short form (`task = "X"`) and an
+// override sets a task parameter (`env.task.<key>=...`), the list starts with `env.task={id="X"}`
+// so that the parameter lands in a long-form table. Otherwise the overrides unchanged.
+std::vector<std::string> expand_env_overrides(const config::Document& doc,
+                                              std::span<const std::string> overrides);
 
 // Loads the plugin (find + handshake), checks [env.engine] against its parameter specs, creates
 // the physics for the model and binds the task. Throws config::ConfigError for configuration
