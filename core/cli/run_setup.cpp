@@ -2,7 +2,7 @@
 
 #include "algorithms.hpp"
 
-#include <onsac/common/suggest.hpp>
+#include <onsac/config/suggest.hpp>
 #include <onsac/config/binding.hpp>
 #include <onsac/config/diagnostics.hpp>
 #include <onsac/env/resources.hpp>
@@ -84,7 +84,7 @@ std::unique_ptr<Job> prepare_job(const fs::path& config_file,
       names.emplace_back(a.name);
       known += (known.empty() ? "" : ", ") + std::string(a.name);
     }
-    const auto near = closest_match(c.algorithm.value, names);
+    const auto near = config::suggest(c.algorithm.value, names);
     problems.push_back(
         config::Diagnostic{c.algorithm.where, "algorithm",
                            "unknown algorithm '" + c.algorithm.value + "'" +

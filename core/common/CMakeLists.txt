@@ -8,7 +8,3 @@ if(ONSAC_BUILD_TESTS)
   onsac_add_gtest(onsac_common_random_test SOURCES test/random_test.cpp
     LIBRARIES onsac::common LABELS unit)
 endif()
-if(ONSAC_BUILD_TESTS)
-  onsac_add_gtest(onsac_common_suggest_test SOURCES test/suggest_test.cpp
-    LIBRARIES onsac::common LABELS unit)
-endif()

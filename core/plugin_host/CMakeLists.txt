@@ -4,7 +4,7 @@ add_library(onsac::plugin_host ALIAS onsac_plugin_host)
 target_include_directories(onsac_plugin_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(onsac_plugin_host
   PUBLIC onsac::sdk
-  PRIVATE onsac::common Boost::headers Boost::filesystem ${CMAKE_DL_LIBS} onsac::warnings)
+  PRIVATE onsac::config Boost::headers Boost::filesystem ${CMAKE_DL_LIBS} onsac::warnings)
 
 if(ONSAC_BUILD_TESTS)
   add_subdirectory(test)

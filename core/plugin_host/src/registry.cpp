@@ -1,4 +1,4 @@
-#include <onsac/common/suggest.hpp>
+#include <onsac/config/suggest.hpp>
 #include <onsac/plugin_host/registry.hpp>
 
 #include <boost/dll/runtime_symbol_info.hpp>
@@ -250,7 +250,7 @@ const PluginDescriptor& PluginRegistry::find(uint32_t kind, std::string_view nam
     if (p.kind == kind) names.push_back(p.name);
   std::ostringstream msg;
   msg << "no " << kind_name(kind) << " plugin named '" << name << "'";
-  if (auto s = closest_match(name, names)) msg << "; did you mean '" << *s << "'?";
+  if (auto s = config::suggest(name, names)) msg << "; did you mean '" << *s << "'?";
   msg << "\n  found " << kind_name(kind) << " plugins:";
   if (names.empty()) msg << " none";
   for (const auto& n : names) msg << " " << n;
