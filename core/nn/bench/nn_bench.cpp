@@ -1,0 +1,214 @@
+// Benchmarks of the network kernels at ON-SAC's sizes (docs/performance.md has the results).
+//
+//   critic step: K = 5 critics 2x256 tanh + LayerNorm, batch 256: next-action sample from the
+//   actor,
+//                ONE ensemble forward on [(s, a) | (s', a')] (512 columns), self-bootstrapped
+//                targets y_k = r + gamma m (Q_k(s', a') - alpha log pi(a'|s')), MSE gradient,
+//                backward on the first 256 columns (full parameter gradient of all critics).
+//   actor step:  5000 states x 10 samples: actor forward (once per state), reparameterised sample
+//                and log-prob, ensemble forward on (s, a~) and backward to a~ (in chunks), pathwise
+//                backward through the actor (full parameter gradient).
+// Arguments: task (0 = Hopper 11+3, 1 = Humanoid 348+17), threads.
+#include <onsac/nn/ensemble.hpp>
+#include <onsac/nn/policy.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <memory>
+#include <string>
+
+namespace nn = onsac::nn;
+
+namespace {
+
+struct Task {
+  const char* name;
+  nn::Index obs, act;
+};
+constexpr std::array<Task, 2> kTasks{{{"Hopper", 11, 3}, {"Humanoid", 348, 17}}};
+constexpr nn::Index kHidden = 256;
+constexpr nn::Index kMembers = 5;
+
+nn::MlpSpec critic_spec(const Task& t) {
+  nn::MlpSpec s;
+  s.input_dim = t.obs + t.act;
+  s.hidden = {kHidden, kHidden};
+  s.output_dim = 1;
+  s.layer_norm = true;
+  return s;
+}
+nn::PolicySpec actor_spec(const Task& t) {
+  nn::PolicySpec s;
+  s.obs_dim = t.obs;
+  s.action_dim = t.act;
+  s.hidden = {kHidden, kHidden};
+  s.layer_norm = true;
+  return s;
+}
+
+// Multiply-adds of one MLP forward per column.
+double mlp_macs(nn::Index in, nn::Index out) {
+  return double(in) * kHidden + double(kHidden) * kHidden + double(kHidden) * out;
+}
+
+template <class M>
+void fill_normal(M& m, onsac::Rng& rng, double scale = 1.0) {
+  for (nn::Index j = 0; j < m.cols(); ++j)
+    for (nn::Index i = 0; i < m.rows(); ++i) m(i, j) = static_cast<float>(scale * rng.normal());
+}
+
+void BM_CriticStep(benchmark::State& state) {
+  const Task& t = kTasks[static_cast<std::size_t>(state.range(0))];
+  const int threads = static_cast<int>(state.range(1));
+  const nn::Index B = 256, in = t.obs + t.act;
+  const float gamma = 0.995f, alpha = 0.01f;
+  nn::ThreadPool pool(threads);
+  onsac::Rng rng(42);
+  nn::Ensemble<float> critics(critic_spec(t), kMembers, &pool);
+  nn::TanhGaussianPolicy<float> actor(actor_spec(t), &pool);
+  critics.init(rng);
+  actor.init(rng);
+  critics.reserve(2 * B);
+  actor.reserve(B, B);
+  nn::Matrix<float> X(in, 2 * B), next_obs(t.obs, B), eps(t.act, B), r(1, B), m(1, B),
+      dQ(kMembers, B);
+  fill_normal(X, rng);
+  fill_normal(next_obs, rng);
+  fill_normal(r, rng);
+  m.setOnes();
+  X.block(0, B, t.obs, B) = next_obs;
+  for (auto _ : state) {
+    fill_normal(eps, rng);  // not timed separately: 256 x act normals
+    actor.sample(next_obs, eps);
+    X.block(t.obs, B, t.act, B) = actor.actions();
+    const auto q = critics.forward(X);
+    const auto logp = actor.log_prob();
+    for (nn::Index j = 0; j < B; ++j)
+      for (nn::Index k = 0; k < kMembers; ++k) {
+        const float y = r(0, j) + gamma * m(0, j) * (q(k, B + j) - alpha * logp(0, j));
+        dQ(k, j) = 2.0f * (q(k, j) - y) / float(B);
+      }
+    critics.backward(dQ, nn::GradMode::overwrite);
+    benchmark::DoNotOptimize(critics.grads().data());
+    benchmark::ClobberMemory();
+  }
+  // FLOPs: actor forward (B cols) + ensemble forward (2B cols) + ensemble backward (B cols: the
+  // parameter gradients of all layers and the deltas of the hidden layers).
+  const double fwd = 2.0 * kMembers * mlp_macs(in, 1);
+  const double bwd = 2.0 * kMembers * (mlp_macs(in, 1) + double(kHidden) * kHidden + kHidden);
+  const double flops = B * (2.0 * mlp_macs(t.obs, 2 * t.act) + 2.0 * fwd + bwd);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = threads;
+  state.SetLabel(std::string(t.name) + " K=5 B=256 2x256 LN");
+}
+
+void BM_ActorStep(benchmark::State& state) {
+  const Task& t = kTasks[static_cast<std::size_t>(state.range(0))];
+  const int threads = static_cast<int>(state.range(1));
+  const nn::Index S = 5000, R = 10, N = S * R, chunk = 2000, in = t.obs + t.act;
+  const float alpha = 0.01f;
+  nn::ThreadPool pool(threads);
+  onsac::Rng rng(7);
+  nn::Ensemble<float> critics(critic_spec(t), kMembers, &pool);
+  nn::TanhGaussianPolicy<float> actor(actor_spec(t), &pool);
+  critics.init(rng);
+  actor.init(rng);
+  critics.reserve(chunk);
+  actor.reserve(S, N);
+  nn::Matrix<float> obs(t.obs, S), eps(t.act, N), w(1, N), X(in, chunk), dQ(kMembers, chunk),
+      dX(in, chunk), dA(t.act, N), dLogp(1, N);
+  fill_normal(obs, rng);
+  fill_normal(eps, rng);
+  for (nn::Index j = 0; j < N; ++j) w(0, j) = static_cast<float>(rng.uniform());
+  const float wsum = w.sum();
+  for (auto _ : state) {
+    actor.sample(obs, eps, R);
+    const auto a = actor.actions();
+    for (nn::Index c0 = 0; c0 < N; c0 += chunk) {
+      const nn::Index nc = std::min(chunk, N - c0);
+      for (nn::Index j = 0; j < nc; ++j) {
+        X.col(j).head(t.obs) = obs.col((c0 + j) / R);
+        X.col(j).tail(t.act) = a.col(c0 + j);
+      }
+      critics.forward(X.leftCols(nc));
+      // L = sum_j w_j (alpha log pi_j - mean_k Q_kj) / sum w  =>  dL/dQ_kj = -w_j / (K sum w).
+      for (nn::Index j = 0; j < nc; ++j)
+        dQ.col(j).setConstant(-w(0, c0 + j) / (float(kMembers) * wsum));
+      critics.backward(dQ.leftCols(nc), nn::GradMode::skip, dX.leftCols(nc));
+      dA.middleCols(c0, nc) = dX.block(t.obs, 0, t.act, nc);
+    }
+    dLogp = alpha * w / wsum;
+    actor.backward(dA, dLogp, nn::GradMode::overwrite);
+    benchmark::DoNotOptimize(actor.grads().data());
+    benchmark::ClobberMemory();
+  }
+  // FLOPs: actor forward + backward (params and hidden deltas) on S columns; ensemble forward and
+  // backward to the input on N columns.
+  const double actor_fwd = 2.0 * mlp_macs(t.obs, 2 * t.act);
+  const double actor_bwd =
+      actor_fwd + 2.0 * (double(kHidden) * kHidden + double(kHidden) * 2 * t.act);
+  const double ens_fwd = 2.0 * kMembers * mlp_macs(in, 1);
+  const double ens_bwd = ens_fwd;  // deltas of every layer and dX
+  const double flops = S * (actor_fwd + actor_bwd) + N * (ens_fwd + ens_bwd);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = threads;
+  state.SetLabel(std::string(t.name) + " 5000x10 K=5 2x256 LN");
+}
+
+// The pieces of the critic step, for tuning.
+void BM_EnsembleForward512(benchmark::State& state) {
+  const Task& t = kTasks[static_cast<std::size_t>(state.range(0))];
+  nn::ThreadPool pool(static_cast<int>(state.range(1)));
+  onsac::Rng rng(1);
+  nn::Ensemble<float> critics(critic_spec(t), kMembers, &pool);
+  critics.init(rng);
+  nn::Matrix<float> X(t.obs + t.act, 512);
+  fill_normal(X, rng);
+  critics.reserve(512);
+  for (auto _ : state) benchmark::DoNotOptimize(critics.forward(X).data());
+  const double flops = 512 * 2.0 * kMembers * mlp_macs(t.obs + t.act, 1);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = static_cast<double>(state.range(1));
+}
+
+void BM_EnsembleBackward256(benchmark::State& state) {
+  const Task& t = kTasks[static_cast<std::size_t>(state.range(0))];
+  nn::ThreadPool pool(static_cast<int>(state.range(1)));
+  onsac::Rng rng(1);
+  nn::Ensemble<float> critics(critic_spec(t), kMembers, &pool);
+  critics.init(rng);
+  nn::Matrix<float> X(t.obs + t.act, 512), dQ(kMembers, 256);
+  fill_normal(X, rng);
+  fill_normal(dQ, rng);
+  critics.reserve(512);
+  critics.forward(X);
+  for (auto _ : state) {
+    critics.backward(dQ, nn::GradMode::overwrite);
+    benchmark::DoNotOptimize(critics.grads().data());
+  }
+  const double flops =
+      256 * 2.0 * kMembers * (mlp_macs(t.obs + t.act, 1) + double(kHidden) * kHidden + kHidden);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = static_cast<double>(state.range(1));
+}
+
+void args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"task", "threads"});
+  for (int task = 0; task < 2; ++task)
+    for (int threads = 1; threads <= 2; ++threads) b->Args({task, threads});
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+}  // namespace
+
+BENCHMARK(BM_CriticStep)->Apply(args);
+BENCHMARK(BM_ActorStep)->Apply(args)->Iterations(5);
+BENCHMARK(BM_EnsembleForward512)->Apply(args);
+BENCHMARK(BM_EnsembleBackward256)->Apply(args);
+
+BENCHMARK_MAIN();

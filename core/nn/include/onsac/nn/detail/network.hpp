@@ -1,0 +1,131 @@
+// The engine behind Mlp (K = 1) and Ensemble (K >= 1): K MLPs of identical architecture evaluated
+// on one shared input batch. Internal; use <onsac/nn/mlp.hpp> and <onsac/nn/ensemble.hpp>.
+//
+// Parameter layout in the flat buffer (offsets of slot(l, k)):
+//   layer 0, all members fused: W0 (K*out0 x in0, member k = rows [k*out0, (k+1)*out0)), b0
+//   (K*out0),
+//                               [gain0 (K*out0), beta0 (K*out0)]
+//   layer l >= 1, member k = 0..K-1 in turn: W (out x in), b (out), [gain (out), beta (out)]
+// For K = 1 this is the plain per-layer order [W, b, gain, beta] of an MLP. The gradient buffer has
+// the same layout.
+//
+// Parallel work (see README.md): forward = one parallel region over column chunks; backward =
+// transposes of the weights, then column chunks (all deltas, input gradient), then row blocks of
+// the parameter gradients. Every task writes disjoint outputs with a fixed operation sequence.
+#pragma once
+
+#include <onsac/common/random.hpp>
+#include <onsac/nn/spec.hpp>
+#include <onsac/nn/thread_pool.hpp>
+#include <onsac/nn/types.hpp>
+
+#include <onsac/nn/detail/eigen.hpp>
+
+#include <vector>
+
+namespace onsac::nn::detail {
+
+template <class T>
+class Network {
+ public:
+  struct Slot {
+    Index W = -1, ldW = 0, b = -1, gain = -1, beta = -1;  // offsets into the parameter buffer
+  };
+
+  Network(const MlpSpec& spec, Index members);
+  Network(const Network&) = delete;
+  Network& operator=(const Network&) = delete;
+
+  static Index param_count(const MlpSpec& spec, Index members);
+
+  // Parameter and gradient storage (param_count values each), owned by the caller.
+  void attach(T* params, T* grads) noexcept;
+  T* params() const noexcept { return params_; }
+  T* grads() const noexcept { return grads_; }
+  Index num_params() const noexcept { return n_params_; }
+
+  const MlpSpec& spec() const noexcept { return spec_; }
+  Index members() const noexcept { return K_; }
+  Index layers() const noexcept { return L_; }
+  const Slot& slot(Index l, Index k) const noexcept {
+    return slots_[static_cast<std::size_t>(l * K_ + k)];
+  }
+
+  // Orthogonal weights (hidden_gain / output_gain), zero biases, LayerNorm gain 1 and bias 0;
+  // members in order 0..K-1, layers in order, each drawing from rng.
+  void init(Rng& rng);
+
+  // Sizes the workspaces for batches of up to max_cols columns (allocates).
+  void reserve(Index max_cols);
+  Index capacity() const noexcept { return cap_; }
+
+  // Column-chunk width of the parallel forward/backward (results do not depend on it).
+  void set_chunk_cols(Index c) noexcept { chunk_ = c < 1 ? 1 : c; }
+
+  // Y = f(X) for X (in0 x B); grows the workspace when B exceeds capacity(). X is copied into
+  // the workspace (backward needs it), so the caller's matrix may change or go away afterwards.
+  // Returns the output (K*out x B).
+  View<const T> forward(View<const T> X, ThreadPool* pool);
+  View<const T> output() const noexcept;
+  Index forward_cols() const noexcept { return fwd_cols_; }
+
+  // Backpropagates dY (K*out x Bb, Bb <= forward_cols(): the first Bb columns of the last
+  // forward). Parameter gradients per `mode`; dX (in0 x Bb) when dX != nullptr (overwritten).
+  void backward(View<const T> dY, GradMode mode, const View<T>* dX, ThreadPool* pool);
+
+  // Copies member k's parameters (or gradients) to / from a single network of the same spec.
+  void copy_member_to(Index k, Network& single, bool grads = false) const noexcept;
+  void copy_member_from(Index k, const Network& single) noexcept;
+
+  // Views of member k's parameters of layer l (into params() or grads()).
+  View<T> weight(Index l, Index k, bool grad = false) const noexcept;
+  T* bias(Index l, Index k, bool grad = false) const noexcept;
+  T* ln_gain(Index l, Index k, bool grad = false) const noexcept;  // null without LayerNorm
+  T* ln_bias(Index l, Index k, bool grad = false) const noexcept;
+
+ private:
+  struct RowTask {
+    Index l, k, r0, r1;  // k = -1: layer 0 fused over all members
+  };
+  // Activation views of hidden layer l, member k (rows of the fused K*out_l buffers).
+  View<T> act(const std::vector<T, Eigen::aligned_allocator<T>>& buf, Index l, Index k, Index j0,
+              Index nc) const noexcept;
+
+  void forward_chunk(Index j0, Index nc) noexcept;
+  void transpose_task(Index t) noexcept;
+  void backward_chunk(Index j0, Index nc) noexcept;
+  void param_task(const RowTask& t) noexcept;
+
+  MlpSpec spec_;
+  Index K_ = 1;
+  Index L_ = 1;
+  std::vector<Index> in_, out_;
+  std::vector<Slot> slots_;
+  Index n_params_ = 0;
+  T* params_ = nullptr;
+  T* grads_ = nullptr;
+  std::vector<RowTask> row_tasks_;
+
+  Index cap_ = 0;
+  Index chunk_ = 32;
+  // Workspaces, per hidden layer l: Z/xhat, H, dH->dY, dZ (LayerNorm only), each K*out_l x cap;
+  // rstd (K x cap, member-major); output Y (K*out x cap).
+  using Buffer = std::vector<T, Eigen::aligned_allocator<T>>;
+  std::vector<Buffer> zx_, h_, d_, dz_, rstd_;
+  Buffer y_;
+  Buffer x_copy_;           // the forward input (in0 x cap)
+  std::vector<Buffer> wt_;  // wt_[l]: transposed weights, K blocks of in_l x out_l (l = 0 fused)
+
+  // State of the current call.
+  View<const T> x_{};
+  Index fwd_cols_ = 0;
+  View<const T> dy_{};
+  View<T> dx_{};
+  bool want_dx_ = false;
+  GradMode mode_ = GradMode::overwrite;
+};
+
+extern template class Network<float>;
+extern template class Network<double>;
+
+}  // namespace onsac::nn::detail

@@ -1,0 +1,63 @@
+// A small persistent thread pool for the network kernels.
+//
+// run(n, fn, ctx) calls fn(ctx, task, worker) once for every task in [0, n), spread over the
+// calling thread (worker 0) and the pool's threads (workers 1..size()-1), and returns when all
+// tasks are done. Tasks are handed out dynamically, so which thread runs a task depends on timing;
+// the network code makes every task write a disjoint part of the output with a fixed sequence of
+// floating-point operations, so results are bitwise identical whatever the thread count or timing.
+//
+// run() allocates nothing, takes no std::function and may be called from one thread at a time
+// (calls from several threads are serialised). A call made from inside a task runs serially.
+// Idle workers spin for a short while (spin_us) and then sleep on a futex (std::atomic::wait).
+#pragma once
+
+#include <onsac/nn/types.hpp>
+
+#include <memory>
+
+namespace onsac::nn {
+
+class ThreadPool {
+ public:
+  using TaskFn = void (*)(void* ctx, Index task, int worker);
+
+  // threads: total number of threads including the caller; 0 means all hardware threads.
+  explicit ThreadPool(int threads = 0, int spin_us = 100);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  // Number of threads that run tasks, the caller included (>= 1).
+  int size() const noexcept;
+
+  void run(Index n_tasks, TaskFn fn, void* ctx) noexcept;
+
+  // f(task, worker) for every task; f is called by reference (no copy, no allocation).
+  template <class F>
+  void parallel_for(Index n_tasks, F& f) noexcept {
+    run(
+        n_tasks, [](void* c, Index t, int w) { (*static_cast<F*>(c))(t, w); }, &f);
+  }
+
+  // The number of hardware threads (at least 1).
+  static int hardware_threads() noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Runs f(task, worker) for every task on `pool`, or serially on the caller when pool is null.
+template <class F>
+void parallel_for(ThreadPool* pool, Index n_tasks, F&& f) noexcept {
+  if (pool == nullptr || n_tasks <= 1) {
+    for (Index t = 0; t < n_tasks; ++t) f(t, 0);
+    return;
+  }
+  pool->parallel_for(n_tasks, f);
+}
+
+// Number of workers parallel_for(pool, ...) may use.
+inline int pool_size(const ThreadPool* pool) noexcept { return pool ? pool->size() : 1; }
+
+}  // namespace onsac::nn

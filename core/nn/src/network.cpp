@@ -1,0 +1,404 @@
+#include <onsac/nn/activation.hpp>
+#include <onsac/nn/dense.hpp>
+#include <onsac/nn/detail/network.hpp>
+#include <onsac/nn/gemm.hpp>
+#include <onsac/nn/init.hpp>
+#include <onsac/nn/layer_norm.hpp>
+
+#include <algorithm>
+#include <cassert>
+#include <stdexcept>
+
+namespace onsac::nn::detail {
+
+namespace {
+constexpr Index kRowBlock = 64;  // rows of a parameter-gradient task
+}
+
+template <class T>
+Network<T>::Network(const MlpSpec& spec, Index members) : spec_(spec), K_(members) {
+  if (members < 1) throw std::invalid_argument("nn: an ensemble needs at least one member");
+  if (spec.input_dim < 1 || spec.output_dim < 1)
+    throw std::invalid_argument("nn: input and output dimensions must be positive");
+  for (Index h : spec.hidden)
+    if (h < 1) throw std::invalid_argument("nn: hidden layer sizes must be positive");
+  L_ = spec.num_layers();
+  for (Index l = 0; l < L_; ++l) {
+    in_.push_back(spec.layer_in(l));
+    out_.push_back(spec.layer_out(l));
+  }
+  slots_.resize(static_cast<std::size_t>(L_ * K_));
+  Index off = 0;
+  for (Index l = 0; l < L_; ++l) {
+    const bool ln = spec.layer_norm && spec.layer_hidden(l);
+    if (l == 0) {
+      const Index rows = K_ * out_[0];
+      const Index w = off;
+      off += rows * in_[0];
+      const Index b = off;
+      off += rows;
+      Index g = -1, be = -1;
+      if (ln) {
+        g = off;
+        off += rows;
+        be = off;
+        off += rows;
+      }
+      for (Index k = 0; k < K_; ++k) {
+        const Index r = k * out_[0];
+        slots_[static_cast<std::size_t>(k)] =
+            Slot{w + r, rows, b + r, ln ? g + r : -1, ln ? be + r : -1};
+      }
+    } else {
+      for (Index k = 0; k < K_; ++k) {
+        Slot s;
+        s.W = off;
+        s.ldW = out_[l];
+        off += out_[l] * in_[l];
+        s.b = off;
+        off += out_[l];
+        if (ln) {
+          s.gain = off;
+          off += out_[l];
+          s.beta = off;
+          off += out_[l];
+        }
+        slots_[static_cast<std::size_t>(l * K_ + k)] = s;
+      }
+    }
+  }
+  n_params_ = off;
+  assert(n_params_ == param_count(spec, members));
+
+  for (Index r0 = 0; r0 < K_ * out_[0]; r0 += kRowBlock)
+    row_tasks_.push_back({0, -1, r0, std::min(K_ * out_[0], r0 + kRowBlock)});
+  for (Index l = 1; l < L_; ++l)
+    for (Index k = 0; k < K_; ++k)
+      for (Index r0 = 0; r0 < out_[l]; r0 += kRowBlock)
+        row_tasks_.push_back({l, k, r0, std::min(out_[l], r0 + kRowBlock)});
+
+  wt_.resize(static_cast<std::size_t>(L_));
+  for (Index l = 0; l < L_; ++l)
+    wt_[static_cast<std::size_t>(l)].assign(static_cast<std::size_t>(K_ * in_[l] * out_[l]), T(0));
+  zx_.resize(static_cast<std::size_t>(L_));
+  h_.resize(static_cast<std::size_t>(L_));
+  d_.resize(static_cast<std::size_t>(L_));
+  dz_.resize(static_cast<std::size_t>(L_));
+  rstd_.resize(static_cast<std::size_t>(L_));
+}
+
+template <class T>
+Index Network<T>::param_count(const MlpSpec& spec, Index members) {
+  Index n = 0;
+  for (Index l = 0; l < spec.num_layers(); ++l) {
+    const Index out = spec.layer_out(l);
+    n += members * out * (spec.layer_in(l) + 1);
+    if (spec.layer_norm && spec.layer_hidden(l)) n += members * 2 * out;
+  }
+  return n;
+}
+
+template <class T>
+void Network<T>::attach(T* params, T* grads) noexcept {
+  params_ = params;
+  grads_ = grads;
+}
+
+template <class T>
+void Network<T>::init(Rng& rng) {
+  for (Index k = 0; k < K_; ++k) {
+    for (Index l = 0; l < L_; ++l) {
+      orthogonal_init(weight(l, k), spec_.layer_hidden(l) ? spec_.hidden_gain : spec_.output_gain,
+                      rng);
+      std::fill_n(bias(l, k), out_[l], T(0));
+      if (T* g = ln_gain(l, k)) std::fill_n(g, out_[l], T(1));
+      if (T* b = ln_bias(l, k)) std::fill_n(b, out_[l], T(0));
+    }
+  }
+}
+
+template <class T>
+void Network<T>::reserve(Index max_cols) {
+  if (max_cols <= cap_) return;
+  cap_ = max_cols;
+  const auto n = [&](Index rows) { return static_cast<std::size_t>(rows * cap_); };
+  for (Index l = 0; l + 1 < L_; ++l) {
+    const auto i = static_cast<std::size_t>(l);
+    const Index rows = K_ * out_[l];
+    h_[i].assign(n(rows), T(0));
+    d_[i].assign(n(rows), T(0));
+    if (spec_.layer_norm) {
+      zx_[i].assign(n(rows), T(0));
+      dz_[i].assign(n(rows), T(0));
+      rstd_[i].assign(n(K_), T(0));
+    }
+  }
+  y_.assign(n(K_ * out_[static_cast<std::size_t>(L_ - 1)]), T(0));
+  x_copy_.assign(n(in_[0]), T(0));
+}
+
+template <class T>
+View<T> Network<T>::act(const Buffer& buf, Index l, Index k, Index j0, Index nc) const noexcept {
+  const Index rows = K_ * out_[static_cast<std::size_t>(l)];
+  T* base = const_cast<T*>(buf.data());
+  return {base + k * out_[static_cast<std::size_t>(l)] + j0 * rows,
+          out_[static_cast<std::size_t>(l)], nc, rows};
+}
+
+template <class T>
+View<const T> Network<T>::output() const noexcept {
+  const Index rows = K_ * out_.back();
+  return {y_.data(), rows, fwd_cols_, rows};
+}
+
+template <class T>
+View<T> Network<T>::weight(Index l, Index k, bool grad) const noexcept {
+  const Slot& s = slot(l, k);
+  return {(grad ? grads_ : params_) + s.W, out_[static_cast<std::size_t>(l)],
+          in_[static_cast<std::size_t>(l)], s.ldW};
+}
+template <class T>
+T* Network<T>::bias(Index l, Index k, bool grad) const noexcept {
+  return (grad ? grads_ : params_) + slot(l, k).b;
+}
+template <class T>
+T* Network<T>::ln_gain(Index l, Index k, bool grad) const noexcept {
+  const Index o = slot(l, k).gain;
+  return o < 0 ? nullptr : (grad ? grads_ : params_) + o;
+}
+template <class T>
+T* Network<T>::ln_bias(Index l, Index k, bool grad) const noexcept {
+  const Index o = slot(l, k).beta;
+  return o < 0 ? nullptr : (grad ? grads_ : params_) + o;
+}
+
+template <class T>
+View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool) {
+  if (X.rows != in_[0])
+    throw std::invalid_argument("nn: forward input has the wrong number of rows");
+  if (X.cols > cap_) reserve(X.cols);
+  x_ = {x_copy_.data(), in_[0], X.cols, in_[0]};
+  fwd_cols_ = X.cols;
+  const Index chunk = chunk_;
+  const Index n_chunks = (X.cols + chunk - 1) / chunk;
+  parallel_for(pool, n_chunks, [&](Index t, int) {
+    const Index j0 = t * chunk, nc = std::min(chunk, X.cols - j0);
+    for (Index j = j0; j < j0 + nc; ++j) std::copy_n(X.col(j), in_[0], x_copy_.data() + j * in_[0]);
+    forward_chunk(j0, nc);
+  });
+  return output();
+}
+
+template <class T>
+void Network<T>::forward_chunk(Index j0, Index nc) noexcept {
+  const bool ln = spec_.layer_norm;
+  const T eps = static_cast<T>(spec_.layer_norm_eps);
+  auto hidden_forward = [&](Index l, Index k) {
+    const auto i = static_cast<std::size_t>(l);
+    if (ln) {
+      layer_norm_tanh_forward<T>(act(zx_[i], l, k, j0, nc), ln_gain(l, k), ln_bias(l, k), eps,
+                                 rstd_[i].data() + k * cap_ + j0, act(h_[i], l, k, j0, nc));
+    } else {
+      const View<T> h = act(h_[i], l, k, j0, nc);
+      tanh_forward<T>(h, h);
+    }
+  };
+  // Layer 0, all members in one product: (K*out0 x in0) * (in0 x nc).
+  {
+    const Index rows = K_ * out_[0];
+    T* dst = L_ == 1 ? y_.data() : (ln ? zx_[0].data() : h_[0].data());
+    gemm::nn(rows, nc, in_[0], params_ + slot(0, 0).W, rows, x_.data + j0 * x_.ld, x_.ld,
+             dst + j0 * rows, rows, gemm::Init::bias, params_ + slot(0, 0).b);
+    if (L_ > 1)
+      for (Index k = 0; k < K_; ++k) hidden_forward(0, k);
+  }
+  for (Index l = 1; l < L_; ++l) {
+    const auto i = static_cast<std::size_t>(l);
+    const bool last = l + 1 == L_;
+    for (Index k = 0; k < K_; ++k) {
+      const View<T> prev = act(h_[i - 1], l - 1, k, j0, nc);
+      View<T> dst;
+      if (last) {
+        const Index rows = K_ * out_[i];
+        dst = {y_.data() + k * out_[i] + j0 * rows, out_[i], nc, rows};
+      } else {
+        dst = act(ln ? zx_[i] : h_[i], l, k, j0, nc);
+      }
+      const Slot& s = slot(l, k);
+      gemm::nn(out_[i], nc, in_[i], params_ + s.W, s.ldW, prev.data, prev.ld, dst.data, dst.ld,
+               gemm::Init::bias, params_ + s.b);
+      if (!last) hidden_forward(l, k);
+    }
+  }
+}
+
+template <class T>
+void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, ThreadPool* pool) {
+  if (dY.rows != K_ * out_.back() || dY.cols > fwd_cols_)
+    throw std::invalid_argument("nn: backward gradient does not match the last forward");
+  if (dX && (dX->rows != in_[0] || dX->cols != dY.cols))
+    throw std::invalid_argument("nn: backward input-gradient matrix has the wrong shape");
+  if (mode == GradMode::skip && dX == nullptr) return;
+  dy_ = dY;
+  mode_ = mode;
+  want_dx_ = dX != nullptr;
+  if (want_dx_) dx_ = *dX;
+  const Index B = dY.cols;
+  if (B == 0) {
+    if (mode == GradMode::overwrite) std::fill_n(grads_, n_params_, T(0));
+    return;
+  }
+  // 1. Transposed weights for the deltas (layer 0 only when the input gradient is wanted).
+  const Index n_tr = K_ * (L_ - 1) + (want_dx_ ? 1 : 0);
+  parallel_for(pool, n_tr, [&](Index t, int) { transpose_task(t); });
+  // 2. Deltas of every layer and the input gradient, by column chunks.
+  const Index chunk = chunk_;
+  const Index n_chunks = (B + chunk - 1) / chunk;
+  parallel_for(pool, n_chunks, [&](Index t, int) {
+    const Index j0 = t * chunk;
+    backward_chunk(j0, std::min(chunk, B - j0));
+  });
+  // 3. Parameter gradients, by row blocks.
+  if (mode != GradMode::skip) {
+    parallel_for(pool, static_cast<Index>(row_tasks_.size()),
+                 [&](Index t, int) { param_task(row_tasks_[static_cast<std::size_t>(t)]); });
+  }
+}
+
+template <class T>
+void Network<T>::transpose_task(Index t) noexcept {
+  if (t < K_ * (L_ - 1)) {
+    const Index l = 1 + t / K_, k = t % K_;
+    const auto i = static_cast<std::size_t>(l);
+    const Slot& s = slot(l, k);
+    gemm::transpose(out_[i], in_[i], params_ + s.W, s.ldW, wt_[i].data() + k * in_[i] * out_[i],
+                    in_[i]);
+  } else {
+    const Index rows = K_ * out_[0];
+    gemm::transpose(rows, in_[0], params_ + slot(0, 0).W, rows, wt_[0].data(), in_[0]);
+  }
+}
+
+template <class T>
+void Network<T>::backward_chunk(Index j0, Index nc) noexcept {
+  const bool ln = spec_.layer_norm;
+  for (Index l = L_ - 1; l >= 1; --l) {
+    const auto i = static_cast<std::size_t>(l);
+    for (Index k = 0; k < K_; ++k) {
+      View<const T> dz;
+      if (l + 1 == L_) {
+        dz = {dy_.data + k * out_[i] + j0 * dy_.ld, out_[i], nc, dy_.ld};
+      } else {
+        dz = act(ln ? dz_[i] : d_[i], l, k, j0, nc);
+      }
+      const View<T> dh = act(d_[i - 1], l - 1, k, j0, nc);
+      gemm::nn(in_[i], nc, out_[i], wt_[i].data() + k * in_[i] * out_[i], in_[i], dz.data, dz.ld,
+               dh.data, dh.ld, gemm::Init::zero);
+      const View<const T> h = act(h_[i - 1], l - 1, k, j0, nc);
+      if (ln) {
+        layer_norm_tanh_backward<T>(dh, h, act(zx_[i - 1], l - 1, k, j0, nc),
+                                    rstd_[i - 1].data() + k * cap_ + j0, ln_gain(l - 1, k),
+                                    act(dz_[i - 1], l - 1, k, j0, nc));
+      } else {
+        tanh_backward<T>(h, dh, dh);
+      }
+    }
+  }
+  if (want_dx_) {
+    const Index rows = K_ * out_[0];
+    const T* dz;
+    Index ld;
+    if (L_ == 1) {
+      dz = dy_.data + j0 * dy_.ld;
+      ld = dy_.ld;
+    } else {
+      dz = (ln ? dz_[0] : d_[0]).data() + j0 * rows;
+      ld = rows;
+    }
+    gemm::nn(in_[0], nc, rows, wt_[0].data(), in_[0], dz, ld, dx_.data + j0 * dx_.ld, dx_.ld,
+             gemm::Init::zero);
+  }
+}
+
+template <class T>
+void Network<T>::param_task(const RowTask& t) noexcept {
+  const bool ln = spec_.layer_norm;
+  const Index B = dy_.cols;
+  const Index rb = t.r1 - t.r0;
+  const auto i = static_cast<std::size_t>(t.l);
+  const bool last = t.l + 1 == L_;
+  View<const T> dz, x;
+  View<T> dw;
+  T* db;
+  if (t.l == 0) {
+    const Index rows = K_ * out_[0];
+    if (last) {
+      dz = {dy_.data + t.r0, rb, B, dy_.ld};
+    } else {
+      dz = {(ln ? dz_[0] : d_[0]).data() + t.r0, rb, B, rows};
+    }
+    x = {x_.data, in_[0], B, x_.ld};
+    dw = {grads_ + slot(0, 0).W + t.r0, rb, in_[0], rows};
+    db = grads_ + slot(0, 0).b + t.r0;
+  } else {
+    if (last) {
+      dz = {dy_.data + t.k * out_[i] + t.r0, rb, B, dy_.ld};
+    } else {
+      const View<T> a = act(ln ? dz_[i] : d_[i], t.l, t.k, 0, B);
+      dz = {a.data + t.r0, rb, B, a.ld};
+    }
+    x = act(h_[i - 1], t.l - 1, t.k, 0, B);
+    const Slot& s = slot(t.l, t.k);
+    dw = {grads_ + s.W + t.r0, rb, in_[i], s.ldW};
+    db = grads_ + s.b + t.r0;
+  }
+  dense_backward_params<T>(dz, x, dw, db, mode_);
+  if (ln && !last) {
+    // Rows of the fused buffers: member k's block (layer >= 1) or the fused rows (layer 0).
+    const Index k = t.k < 0 ? 0 : t.k;
+    const View<T> d = act(d_[i], t.l, k, 0, B);
+    const View<T> xh = act(zx_[i], t.l, k, 0, B);
+    const Index o0 = t.k < 0 ? slot(0, 0).gain : slot(t.l, t.k).gain;
+    const Index o1 = t.k < 0 ? slot(0, 0).beta : slot(t.l, t.k).beta;
+    layer_norm_backward_params<T>(View<const T>{d.data + t.r0, rb, B, d.ld},
+                                  View<const T>{xh.data + t.r0, rb, B, xh.ld}, grads_ + o0 + t.r0,
+                                  grads_ + o1 + t.r0, mode_);
+  }
+}
+
+template <class T>
+void Network<T>::copy_member_to(Index k, Network& single, bool grads) const noexcept {
+  for (Index l = 0; l < L_; ++l) {
+    const View<T> src = weight(l, k, grads);
+    const View<T> dst = single.weight(l, 0, grads);
+    for (Index j = 0; j < src.cols; ++j)
+      for (Index r = 0; r < src.rows; ++r) dst(r, j) = src(r, j);
+    const Index n = out_[static_cast<std::size_t>(l)];
+    std::copy_n(bias(l, k, grads), n, single.bias(l, 0, grads));
+    if (ln_gain(l, k)) {
+      std::copy_n(ln_gain(l, k, grads), n, single.ln_gain(l, 0, grads));
+      std::copy_n(ln_bias(l, k, grads), n, single.ln_bias(l, 0, grads));
+    }
+  }
+}
+
+template <class T>
+void Network<T>::copy_member_from(Index k, const Network& single) noexcept {
+  for (Index l = 0; l < L_; ++l) {
+    const View<T> src = single.weight(l, 0);
+    const View<T> dst = weight(l, k);
+    for (Index j = 0; j < src.cols; ++j)
+      for (Index r = 0; r < src.rows; ++r) dst(r, j) = src(r, j);
+    const Index n = out_[static_cast<std::size_t>(l)];
+    std::copy_n(single.bias(l, 0), n, bias(l, k));
+    if (ln_gain(l, k)) {
+      std::copy_n(single.ln_gain(l, 0), n, ln_gain(l, k));
+      std::copy_n(single.ln_bias(l, 0), n, ln_bias(l, k));
+    }
+  }
+}
+
+template class Network<float>;
+template class Network<double>;
+
+}  // namespace onsac::nn::detail

@@ -1,0 +1,201 @@
+#include <onsac/nn/ensemble.hpp>
+#include <onsac/nn/gemm.hpp>
+
+#include "nn_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+
+namespace nn = onsac::nn;
+using nn::Index;
+using nn::Matrix;
+namespace t = onsac::nn::test;
+
+namespace {
+
+nn::MlpSpec critic(Index in, std::vector<Index> hidden, Index out, bool ln) {
+  nn::MlpSpec s;
+  s.input_dim = in;
+  s.hidden = std::move(hidden);
+  s.output_dim = out;
+  s.layer_norm = ln;
+  return s;
+}
+
+// Fused ensemble forward = K separate MLP forwards (bitwise with the FMA-chain kernels: each
+// output element is the same sequence of operations), and likewise the parameter gradients.
+TEST(Ensemble, FusedForwardAndGradientsEqualSeparateMlps) {
+  const bool exact = nn::gemm::exact_fma_chain();
+  onsac::Rng rng(1);
+  for (bool ln : {true, false}) {
+    const auto spec = critic(14, {256, 256}, 1, ln);
+    const Index K = 5, B = 100;
+    nn::Ensemble<float> ens(spec, K);
+    ens.init(rng);
+    t::randomize(ens.params(), rng, 0.05);  // perturb biases / LayerNorm parameters too
+    const Matrix<float> X = t::random_matrix<float>(14, B, rng),
+                        dQ = t::random_matrix<float>(K, B, rng);
+    const Matrix<float> Q = ens.forward(X);
+    Matrix<float> dX(14, B);
+    ens.backward(dQ, nn::GradMode::overwrite, dX);
+    Matrix<float> dX_sum = Matrix<float>::Zero(14, B);
+    for (Index k = 0; k < K; ++k) {
+      nn::Mlp<float> m(spec), g(spec);
+      ens.get_member(k, m);
+      ens.get_member_grads(k, g);
+      const Matrix<float> q = m.forward(X);
+      Matrix<float> dxk(14, B);
+      m.backward(dQ.row(k), nn::GradMode::overwrite, dxk);
+      dX_sum += dxk;
+      if (exact) {
+        EXPECT_EQ(q, Q.row(k)) << "member " << k;
+        EXPECT_TRUE(std::equal(m.grads().begin(), m.grads().end(), g.grads().begin())) << k;
+      } else {
+        EXPECT_LT((q - Q.row(k)).cwiseAbs().maxCoeff(), 1e-5f);
+        EXPECT_LT(t::relative_error(g.grads(), m.grads()), 1e-5);
+      }
+    }
+    // The input gradient sums the members (one product over K*H, so only close, not bitwise).
+    EXPECT_LT(t::relative_error(dX.reshaped(), dX_sum.reshaped()), 1e-5);
+  }
+}
+
+TEST(Ensemble, GradientsMatchFiniteDifferences) {
+  onsac::Rng rng(2);
+  for (bool ln : {false, true}) {
+    for (auto hidden : {std::vector<Index>{6, 5}, std::vector<Index>{}, std::vector<Index>{19}}) {
+      const auto spec = critic(4, hidden, 2, ln);
+      const Index K = 3, B = 6;
+      nn::Ensemble<double> ens(spec, K);
+      ens.init(rng);
+      t::randomize(ens.params(), rng, 0.6);
+      Matrix<double> X = t::random_matrix<double>(4, B, rng),
+                     C = t::random_matrix<double>(K * 2, B, rng);
+      auto loss = [&] { return t::probe(C, ens.forward(X)); };
+      loss();
+      Matrix<double> dX(4, B);
+      ens.backward(C, nn::GradMode::overwrite, dX);
+      const std::vector<double> g(ens.grads().begin(), ens.grads().end());
+      const auto fd = t::numeric_gradient(ens.params(), loss, 1e-6);
+      EXPECT_LT(t::relative_error(g, fd), 1e-6) << "ln=" << ln << " hidden=" << hidden.size();
+      EXPECT_GT(t::max_abs(fd), 1e-3);
+      EXPECT_LT(t::relative_error(dX.reshaped(), t::numeric_gradient(t::span_of(X), loss, 1e-6)),
+                1e-6);
+    }
+  }
+}
+
+TEST(Ensemble, FloatGradientsAgreeWithDoubleFiniteDifferences) {
+  onsac::Rng rng(3);
+  const auto spec = critic(5, {12, 9}, 1, true);
+  const Index K = 4, B = 7;
+  nn::Ensemble<float> f(spec, K);
+  f.init(rng);
+  nn::Ensemble<double> d(spec, K);
+  for (std::size_t i = 0; i < f.params().size(); ++i) d.params()[i] = f.params()[i];
+  const Matrix<float> Xf = t::random_matrix<float>(5, B, rng),
+                      Cf = t::random_matrix<float>(K, B, rng);
+  Matrix<double> X = Xf.cast<double>(), C = Cf.cast<double>();
+  auto loss = [&] { return t::probe(C, d.forward(X)); };
+  const auto fd = t::numeric_gradient(d.params(), loss, 1e-6);
+  Matrix<float> dXf(5, B);
+  f.forward(Xf);
+  f.backward(Cf, nn::GradMode::overwrite, dXf);
+  EXPECT_LT(t::relative_error(f.grads(), fd), 2e-4);
+  EXPECT_LT(t::relative_error(dXf.reshaped(), t::numeric_gradient(t::span_of(X), loss, 1e-6)),
+            2e-4);
+}
+
+TEST(Ensemble, MembersInitialiseLikeSuccessiveMlps) {
+  const auto spec = critic(7, {32, 32}, 1, true);
+  nn::Ensemble<float> ens(spec, 3);
+  onsac::Rng a(5), b(5);
+  ens.init(a);
+  for (Index k = 0; k < 3; ++k) {
+    nn::Mlp<float> m(spec), e(spec);
+    m.init(b);
+    ens.get_member(k, e);
+    EXPECT_TRUE(std::equal(m.params().begin(), m.params().end(), e.params().begin())) << k;
+  }
+  EXPECT_TRUE(a == b);
+  EXPECT_EQ(ens.num_params(), 3 * nn::Mlp<float>::num_params(spec));
+  // set_member writes back
+  nn::Mlp<float> m(spec);
+  onsac::Rng c(6);
+  m.init(c);
+  ens.set_member(1, m);
+  nn::Mlp<float> e(spec);
+  ens.get_member(1, e);
+  EXPECT_TRUE(std::equal(m.params().begin(), m.params().end(), e.params().begin()));
+}
+
+// The critic step's path: one forward over [(s,a) | (s',a')], targets from the second half,
+// backward over the first half only.
+TEST(Ensemble, SelfBootstrapLossAndPrefixBackward) {
+  onsac::Rng rng(7);
+  const auto spec = critic(6, {24, 24}, 1, true);
+  const Index K = 5, B = 16;
+  nn::Ensemble<double> ens(spec, K);
+  ens.init(rng);
+  const Matrix<double> S = t::random_matrix<double>(6, B, rng),
+                       S2 = t::random_matrix<double>(6, B, rng);
+  Matrix<double> X(6, 2 * B);
+  X << S, S2;
+  Matrix<double> r = t::random_matrix<double>(1, B, rng), m = Matrix<double>::Ones(1, B),
+                 lp = t::random_matrix<double>(1, B, rng);
+  m(0, 3) = 0;
+  const double gamma = 0.99, alpha = 0.2;
+  const Matrix<double> Q = ens.forward(X);
+  Matrix<double> dQ(K, B);
+  std::vector<double> losses(K);
+  nn::self_bootstrap_mse<double>(Q, r, m, lp, gamma, alpha, dQ, losses);
+  ens.backward(dQ);
+  const std::vector<double> g(ens.grads().begin(), ens.grads().end());
+  // Independent: targets from a separate forward on S2 (held fixed), loss on S, finite differences.
+  const Matrix<double> Qn = ens.forward(S2);
+  Matrix<double> y(K, B);
+  for (Index k = 0; k < K; ++k)
+    for (Index j = 0; j < B; ++j)
+      y(k, j) = r(0, j) + gamma * m(0, j) * (Qn(k, j) - alpha * lp(0, j));
+  auto total = [&] {
+    const Matrix<double> q = ens.forward(S);
+    return (q - y).array().square().sum() / double(B);
+  };
+  const Matrix<double> q0 = ens.forward(S);
+  for (Index k = 0; k < K; ++k)
+    EXPECT_NEAR(losses[static_cast<std::size_t>(k)], (q0.row(k) - y.row(k)).squaredNorm() / B,
+                1e-12);
+  EXPECT_LT(t::relative_error(g, t::numeric_gradient(ens.params(), total, 1e-6)), 1e-6);
+}
+
+TEST(Ensemble, DeterministicAcrossThreadCounts) {
+  onsac::Rng rng(8);
+  const auto spec = critic(14, {256, 256}, 1, true);
+  const Index K = 5, B = 512;
+  const Matrix<float> X = t::random_matrix<float>(14, B, rng),
+                      dQ = t::random_matrix<float>(K, 256, rng);
+  Matrix<float> q0, dx0;
+  std::vector<float> g0;
+  for (int threads : {1, 2, 4}) {
+    nn::ThreadPool pool(threads);
+    nn::Ensemble<float> ens(spec, K, &pool);
+    onsac::Rng init(3);
+    ens.init(init);
+    const Matrix<float> q = ens.forward(X);
+    Matrix<float> dx(14, 256);
+    ens.backward(dQ, nn::GradMode::overwrite, dx);
+    const std::vector<float> g(ens.grads().begin(), ens.grads().end());
+    if (threads == 1) {
+      q0 = q;
+      dx0 = dx;
+      g0 = g;
+    } else {
+      EXPECT_EQ(q, q0) << threads;
+      EXPECT_EQ(dx, dx0) << threads;
+      EXPECT_EQ(g, g0) << threads;
+    }
+  }
+}
+
+}  // namespace
