@@ -1,5 +1,6 @@
 # The `onsac` executable: one file per subcommand, registered in main.cpp.
-add_executable(onsac main.cpp cmd_plugins.cpp cmd_train.cpp run_setup.cpp algorithms.cpp)
+add_executable(onsac main.cpp cmd_plugins.cpp cmd_train.cpp cmd_rollout.cpp cmd_bench_env.cpp
+  run_setup.cpp algorithms.cpp)
 target_compile_definitions(onsac PRIVATE ONSAC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(onsac PRIVATE
   onsac::plugin_host onsac::common onsac::config onsac::env onsac::train

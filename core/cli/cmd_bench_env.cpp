@@ -4,8 +4,8 @@
 //
 //   onsac bench env --config FILE [--steps N] [--repeat R] [--set key=value ...]
 #include "command.hpp"
-#include "raw_baseline.hpp"
 
+#include <onsac/extensions.h>
 #include <onsac/common/random.hpp>
 #include <onsac/config/binding.hpp>
 #include <onsac/config/diagnostics.hpp>
@@ -47,8 +47,33 @@ struct BenchRoot {
   }
 };
 
+// What the env did, for the engine's raw loop to replay (flattened for onsac_raw_trace).
+struct Trace {
+  int nu = 0, nq = 0, nv = 0, frame_skip = 1;
+  bool post_constraint = false;
+  std::vector<double> actions;
+  std::vector<std::int64_t> reset_at;
+  std::vector<double> reset_qpos, reset_qvel;
+
+  onsac_raw_trace view() const {
+    onsac_raw_trace t{};
+    t.nu = nu;
+    t.nq = nq;
+    t.nv = nv;
+    t.frame_skip = frame_skip;
+    t.post_constraint = post_constraint ? 1 : 0;
+    t.steps = nu ? static_cast<std::int64_t>(actions.size()) / nu : 0;
+    t.actions = actions.data();
+    t.resets = static_cast<std::int64_t>(reset_at.size());
+    t.reset_at = reset_at.data();
+    t.reset_qpos = reset_qpos.data();
+    t.reset_qvel = reset_qvel.data();
+    return t;
+  }
+};
+
 // One timed pass of the env; records the trace the raw loop replays.
-double time_env(env::Env& e, const std::vector<double>& actions, mujoco::RawTrace& trace) {
+double time_env(env::Env& e, const std::vector<double>& actions, Trace& trace) {
   const std::size_t nu = e.action_size();
   const auto steps = static_cast<std::int64_t>(actions.size() / nu);
   std::vector<double> obs(e.observation_size());
@@ -65,8 +90,8 @@ double time_env(env::Env& e, const std::vector<double>& actions, mujoco::RawTrac
       e.physics().qpos(q.data());
       e.physics().qvel(v.data());
       trace.reset_at.push_back(t);
-      trace.reset_qpos.push_back(q);
-      trace.reset_qvel.push_back(v);
+      trace.reset_qpos.insert(trace.reset_qpos.end(), q.begin(), q.end());
+      trace.reset_qvel.insert(trace.reset_qvel.end(), v.begin(), v.end());
     }
     const env::StepResult r = e.step(
         std::span<const double>(actions.data() + t * static_cast<std::int64_t>(nu), nu), obs);
@@ -79,6 +104,7 @@ double time_env(env::Env& e, const std::vector<double>& actions, mujoco::RawTrac
 int run_bench_env(const BenchEnvOptions& o) {
   env::EnvConfig cfg;
   std::unique_ptr<env::Env> environment;
+  onsac_raw_step_benchmark_fn raw_loop = nullptr;
   try {
     config::Document doc = config::Document::load(o.config);
     doc.apply_overrides(env::expand_env_overrides(doc, o.sets));
@@ -87,6 +113,10 @@ int run_bench_env(const BenchEnvOptions& o) {
     host::PluginRegistry registry(
         host::search_path(root.plugins.directories(doc.base_directory())));
     environment = env::make_env(cfg, registry, 0);
+    // The engine's own loop, if its plugin offers one (the core links no engine).
+    raw_loop = reinterpret_cast<onsac_raw_step_benchmark_fn>(
+        registry.find(ONSAC_PLUGIN_ENVIRONMENT, cfg.plugin)
+            .extension(ONSAC_EXTENSION_RAW_STEP_BENCHMARK));
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kUsageError;
@@ -101,14 +131,16 @@ int run_bench_env(const BenchEnvOptions& o) {
   for (std::size_t i = 0; i < actions.size(); ++i) {
     actions[i] = rng.uniform(e.action_space().low[i % nu], e.action_space().high[i % nu]);
   }
-  mujoco::RawTrace trace;
+  Trace trace;
   trace.nu = static_cast<int>(nu);
+  trace.nq = e.physics().info().nq;
+  trace.nv = e.physics().info().nv;
   trace.frame_skip = e.frame_skip();
   // The tasks that read cfrc_ext make the plugin call mj_rnePostConstraint once per step.
   const std::string task(e.task_id());
   trace.post_constraint = task == "Ant-v5" || task == "Humanoid-v5" || task == "HumanoidStandup-v5";
   trace.actions = actions;
-  const bool raw = cfg.plugin == "mujoco";
+  const bool raw = raw_loop != nullptr;
 
   double best_env = 0.0, best_raw = 0.0, max_qpos_gap = 0.0;
   for (int rep = 0; rep < o.repeat; ++rep) {
@@ -124,12 +156,19 @@ int run_bench_env(const BenchEnvOptions& o) {
                            {"env_steps_per_s", static_cast<double>(o.steps) / env_s}};
     best_env = std::max(best_env, static_cast<double>(o.steps) / env_s);
     if (raw) {
-      const mujoco::RawResult r = mujoco::run_raw_baseline(cfg.model.string(), trace);
+      std::vector<double> final_qpos(static_cast<std::size_t>(trace.nq));
+      onsac_raw_result r{0.0, 0, final_qpos.data()};
+      const onsac_raw_trace view = trace.view();
+      char error[1024] = "";
+      if (raw_loop(cfg.model.string().c_str(), &view, &r, error, sizeof error) != 0) {
+        std::fprintf(stderr, "onsac bench env: the engine's raw loop failed: %s\n", error);
+        return kRunFailure;
+      }
       std::vector<double> q(static_cast<std::size_t>(e.physics().info().nq));
       e.physics().qpos(q.data());
       double gap = 0.0;
       for (std::size_t i = 0; i < q.size(); ++i)
-        gap = std::max(gap, std::fabs(q[i] - r.final_qpos[i]));
+        gap = std::max(gap, std::fabs(q[i] - final_qpos[i]));
       max_qpos_gap = std::max(max_qpos_gap, gap);
       const double raw_rate = static_cast<double>(r.env_steps) / r.seconds;
       best_raw = std::max(best_raw, raw_rate);

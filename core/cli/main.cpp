@@ -10,6 +10,8 @@
 namespace onsac::cli {
 void register_plugins(CLI::App& app, Action& action);
 void register_train(CLI::App& app, Action& action);
+void register_rollout(CLI::App& app, Action& action);
+void register_bench(CLI::App& app, Action& action);
 }  // namespace onsac::cli
 
 int main(int argc, char** argv) {
@@ -22,6 +24,8 @@ int main(int argc, char** argv) {
   onsac::cli::Action action;
   onsac::cli::register_plugins(app, action);
   onsac::cli::register_train(app, action);
+  onsac::cli::register_rollout(app, action);
+  onsac::cli::register_bench(app, action);
 
   try {
     app.parse(argc, argv);

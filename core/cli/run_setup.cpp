@@ -2,9 +2,9 @@
 
 #include "algorithms.hpp"
 
-#include <onsac/config/suggest.hpp>
 #include <onsac/config/binding.hpp>
 #include <onsac/config/diagnostics.hpp>
+#include <onsac/config/suggest.hpp>
 #include <onsac/env/resources.hpp>
 #include <onsac/train/checkpoint.hpp>
 #include <onsac/train/trainer_config.hpp>
@@ -63,7 +63,7 @@ std::unique_ptr<Job> prepare_job(const fs::path& config_file,
                                  const fs::path& run_dir) {
   auto job = std::make_unique<Job>();
   job->doc = config::Document::load(config_file);
-  job->doc.apply_overrides(overrides);
+  job->doc.apply_overrides(env::expand_env_overrides(job->doc, overrides));
   job->config = config::read<JobConfig>(job->doc);
   JobConfig& c = job->config;
 

@@ -3,6 +3,7 @@
 // compiler and headers, and the handshake compares the two.
 #pragma once
 
+#include <onsac/extensions.h>
 #include <onsac/plugin.h>
 #include <onsac/optimizer.hpp>
 #include <onsac/physics.hpp>
@@ -51,13 +52,16 @@ constexpr std::array<onsac_layout, ONSAC_LAYOUT_COUNT> layouts() {
   l[ONSAC_LAYOUT_PHYSICS] = layout_of<Physics>();
   l[ONSAC_LAYOUT_BODY_STATE] = layout_of<BodyState>();
   l[ONSAC_LAYOUT_MODEL_INFO] = layout_of<ModelInfo>();
+  l[ONSAC_LAYOUT_RAW_TRACE] = layout_of<onsac_raw_trace>();
+  l[ONSAC_LAYOUT_RAW_RESULT] = layout_of<onsac_raw_result>();
   return l;
 }
 
 constexpr const char* layout_name(int id) {
   constexpr const char* names[ONSAC_LAYOUT_COUNT] = {
       "onsac_plugin_info", "onsac_param_spec", "onsac_param_value", "onsac_create_request",
-      "onsac::Optimizer",  "onsac::Physics",   "onsac::BodyState",  "onsac::ModelInfo"};
+      "onsac::Optimizer",  "onsac::Physics",   "onsac::BodyState",  "onsac::ModelInfo",
+      "onsac_raw_trace",   "onsac_raw_result"};
   return (id >= 0 && id < ONSAC_LAYOUT_COUNT) ? names[id] : "?";
 }
 

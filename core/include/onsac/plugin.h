@@ -87,6 +87,8 @@ typedef enum onsac_layout_id {
   ONSAC_LAYOUT_PHYSICS,    /* onsac::Physics (vtable probe)                 */
   ONSAC_LAYOUT_BODY_STATE, /* onsac::BodyState                            */
   ONSAC_LAYOUT_MODEL_INFO, /* onsac::ModelInfo                            */
+  ONSAC_LAYOUT_RAW_TRACE,  /* onsac_raw_trace (extensions.h)               */
+  ONSAC_LAYOUT_RAW_RESULT, /* onsac_raw_result (extensions.h)              */
   ONSAC_LAYOUT_COUNT
 } onsac_layout_id;
 
@@ -109,6 +111,9 @@ typedef struct onsac_plugin_info {
   void* (*create)(const onsac_create_request* request, char* error, size_t error_capacity);
   /* Destroys an object made by create(). Runs the plugin's own destructor and operator delete. */
   void (*destroy)(void* object);
+  /* Optional named extensions (see extensions.h): the function pointer of the extension `name`,
+   * or NULL when the plugin does not provide it. May itself be NULL (no extensions). */
+  const void* (*extension)(const char* name);
 } onsac_plugin_info;
 
 typedef const onsac_plugin_info* (*onsac_plugin_entry_fn)(void);

@@ -129,7 +129,8 @@ void destroy(void* object) noexcept {
 
 template <class Interface, auto Factory>
 onsac_plugin_info make_info(const char* name, const char* version, const char* description,
-                            const char* capabilities, const onsac_param_spec* params, size_t n) {
+                            const char* capabilities, const onsac_param_spec* params, size_t n,
+                            const void* (*extension)(const char*) = nullptr) {
   onsac_plugin_info info{};
   info.abi_version = ONSAC_PLUGIN_ABI_VERSION;
   info.info_size = static_cast<uint32_t>(sizeof(onsac_plugin_info));
@@ -145,13 +146,16 @@ onsac_plugin_info make_info(const char* name, const char* version, const char* d
   info.param_count = n;
   info.create = &create<Interface, Factory>;
   info.destroy = &destroy<Interface>;
+  info.extension = extension;
   return info;
 }
 
 template <class Interface, auto Factory, size_t N>
 onsac_plugin_info make_info(const char* name, const char* version, const char* description,
-                            const char* capabilities, const onsac_param_spec (&params)[N]) {
-  return make_info<Interface, Factory>(name, version, description, capabilities, params, N);
+                            const char* capabilities, const onsac_param_spec (&params)[N],
+                            const void* (*extension)(const char*) = nullptr) {
+  return make_info<Interface, Factory>(name, version, description, capabilities, params, N,
+                                       extension);
 }
 
 }  // namespace detail
@@ -164,6 +168,16 @@ onsac_plugin_info make_info(const char* name, const char* version, const char* d
     static const onsac_plugin_info info = ::onsac::sdk::detail::make_info<INTERFACE, FACTORY>( \
         NAME, VERSION, DESCRIPTION, CAPABILITIES, PARAMS);                                     \
     return &info;                                                                              \
+  }
+
+// As ONSAC_PLUGIN, with optional extensions (see <onsac/extensions.h>): EXTENSION is
+// `const void* f(const char* name)` returning the extension's function pointer or nullptr.
+#define ONSAC_PLUGIN_WITH_EXTENSIONS(INTERFACE, NAME, VERSION, DESCRIPTION, CAPABILITIES, PARAMS, \
+                                     FACTORY, EXTENSION)                                          \
+  extern "C" ONSAC_EXPORT const onsac_plugin_info* onsac_plugin_entry(void) {                     \
+    static const onsac_plugin_info info = ::onsac::sdk::detail::make_info<INTERFACE, FACTORY>(    \
+        NAME, VERSION, DESCRIPTION, CAPABILITIES, PARAMS, EXTENSION);                             \
+    return &info;                                                                                 \
   }
 
 #define ONSAC_PLUGIN_NO_PARAMS(INTERFACE, NAME, VERSION, DESCRIPTION, CAPABILITIES, FACTORY)     \

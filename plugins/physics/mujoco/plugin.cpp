@@ -1,12 +1,16 @@
 // The `mujoco` environment plugin: MuJoCo 2.2 behind the onsac::Physics contract. The glue is in
 // mujoco_physics.{hpp,cpp}; this file only declares the plugin and its [env.engine] parameters.
 #include "mujoco_physics.hpp"
+#include "raw_baseline.hpp"
+
+#include <onsac/extensions.h>
 
 #include <onsac/plugin_sdk.hpp>
 
 #include <cmath>
 #include <memory>
 #include <stdexcept>
+#include <string_view>
 
 namespace {
 
@@ -30,8 +34,15 @@ std::unique_ptr<onsac::Physics> make(const onsac::sdk::Request& request) {
   return std::make_unique<onsac::mujoco::MujocoPhysics>(request.path(), options);
 }
 
+const void* extension(const char* name) {
+  const std::string_view n(name ? name : "");
+  if (n == ONSAC_EXTENSION_RAW_STEP_BENCHMARK)
+    return reinterpret_cast<const void*>(&onsac::mujoco::raw_step_benchmark);
+  return nullptr;
+}
+
 }  // namespace
 
-ONSAC_PLUGIN(onsac::Physics, "mujoco", "1.0.0",
-             "MuJoCo 2.2 (MJCF models, Gymnasium step semantics)", onsac::mujoco::kCapabilities,
-             kParams, make)
+ONSAC_PLUGIN_WITH_EXTENSIONS(onsac::Physics, "mujoco", "1.0.0",
+                             "MuJoCo 2.2 (MJCF models, Gymnasium step semantics)",
+                             onsac::mujoco::kCapabilities, kParams, make, extension)

@@ -4,38 +4,48 @@
 
 #include <algorithm>
 #include <chrono>
-#include <stdexcept>
+#include <cstdio>
 
 namespace onsac::mujoco {
 
-RawResult run_raw_baseline(const std::string& model, const RawTrace& trace) {
-  char error[1024] = "";
-  mjModel* m = mj_loadXML(model.c_str(), nullptr, error, sizeof error);
-  if (!m) throw std::runtime_error("MuJoCo cannot load the model '" + model + "': " + error);
+int raw_step_benchmark(const char* model, const onsac_raw_trace* trace, onsac_raw_result* result,
+                       char* error, std::size_t error_capacity) {
+  char load_error[1024] = "";
+  mjModel* m = mj_loadXML(model, nullptr, load_error, sizeof load_error);
+  if (!m) {
+    std::snprintf(error, error_capacity, "MuJoCo cannot load the model '%s': %s", model,
+                  load_error);
+    return 1;
+  }
+  if (m->nq != trace->nq || m->nv != trace->nv || m->nu != trace->nu) {
+    std::snprintf(error, error_capacity, "model '%s' has nq %d nv %d nu %d, the trace %d %d %d",
+                  model, m->nq, m->nv, m->nu, trace->nq, trace->nv, trace->nu);
+    mj_deleteModel(m);
+    return 1;
+  }
   mjData* d = mj_makeData(m);
-  const auto steps = static_cast<std::int64_t>(trace.actions.size()) / std::max(trace.nu, 1);
-  std::size_t next_reset = 0;
+  const int nu = trace->nu;
+  std::int64_t next_reset = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t t = 0; t < steps; ++t) {
-    if (next_reset < trace.reset_at.size() && trace.reset_at[next_reset] == t) {
+  for (std::int64_t t = 0; t < trace->steps; ++t) {
+    if (next_reset < trace->resets && trace->reset_at[next_reset] == t) {
       mj_resetData(m, d);
-      std::copy(trace.reset_qpos[next_reset].begin(), trace.reset_qpos[next_reset].end(), d->qpos);
-      std::copy(trace.reset_qvel[next_reset].begin(), trace.reset_qvel[next_reset].end(), d->qvel);
+      std::copy_n(trace->reset_qpos + next_reset * m->nq, m->nq, d->qpos);
+      std::copy_n(trace->reset_qvel + next_reset * m->nv, m->nv, d->qvel);
       mj_forward(m, d);
       ++next_reset;
     }
-    std::copy_n(trace.actions.data() + t * trace.nu, trace.nu, d->ctrl);
-    for (int k = 0; k < trace.frame_skip; ++k) mj_step(m, d);
-    if (trace.post_constraint) mj_rnePostConstraint(m, d);
+    std::copy_n(trace->actions + t * nu, nu, d->ctrl);
+    for (int k = 0; k < trace->frame_skip; ++k) mj_step(m, d);
+    if (trace->post_constraint) mj_rnePostConstraint(m, d);
   }
   const auto stop = std::chrono::steady_clock::now();
-  RawResult r;
-  r.seconds = std::chrono::duration<double>(stop - start).count();
-  r.env_steps = steps;
-  r.final_qpos.assign(d->qpos, d->qpos + m->nq);
+  result->seconds = std::chrono::duration<double>(stop - start).count();
+  result->env_steps = trace->steps;
+  if (result->final_qpos) std::copy_n(d->qpos, m->nq, result->final_qpos);
   mj_deleteData(d);
   mj_deleteModel(m);
-  return r;
+  return 0;
 }
 
 }  // namespace onsac::mujoco

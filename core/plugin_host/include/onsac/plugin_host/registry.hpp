@@ -61,6 +61,10 @@ struct PluginDescriptor {
   std::shared_ptr<boost::dll::shared_library> library;
 
   bool has_capability(std::string_view capability) const noexcept;
+  // The plugin's extension `name` (see <onsac/extensions.h>), or nullptr.
+  const void* extension(const char* name) const noexcept {
+    return info && info->extension ? info->extension(name) : nullptr;
+  }
 };
 
 struct Rejection {
