@@ -156,7 +156,7 @@ OnsacAgent::OnsacAgent(const OnsacConfig& cfg, std::unique_ptr<env::Env> env, Op
   cs_.next_log_prob.assign(static_cast<std::size_t>(G_ * B_), 0.0f);
   cs_.target.setZero(K_, B_);
   cs_.loss.assign(static_cast<std::size_t>(K_), 0.0);
-  eps_next_.setZero(A, B_ * G_);
+  cs_.next_eps.setZero(A, B_ * G_);
   dY_.setZero(K_, B_);
   reward_.assign(static_cast<std::size_t>(G_ * B_), 0.0f);
   mask_.assign(static_cast<std::size_t>(G_ * B_), 0.0f);
@@ -269,7 +269,7 @@ void OnsacAgent::critic_update() {
 
   // Minibatch: group g (one per critic, or a single shared one) fills columns [2Bg, 2B(g+1)).
   replay_.sample(rng_minibatch_, cs_.slots);
-  fill_normal(rng_next_, eps_next_);
+  fill_normal(rng_next_, cs_.next_eps);
   for (int g = 0; g < G_; ++g) {
     auto X = cs_.input.middleCols(2 * B * g, 2 * B);
     for (nn::Index j = 0; j < B; ++j) {
@@ -282,7 +282,7 @@ void OnsacAgent::critic_update() {
       mask_[k] = replay_.mask(slot);
     }
     // a' ~ pi(.|s'), written under s' in the input.
-    actor_->sample(X.block(0, B, O, B), eps_next_.middleCols(B * g, B), 1);
+    actor_->sample(X.block(0, B, O, B), cs_.next_eps.middleCols(B * g, B), 1);
     X.block(O, B, A, B) = actor_->actions();
     const auto lp = actor_->log_prob();
     for (nn::Index j = 0; j < B; ++j)

@@ -115,6 +115,16 @@ void Critics::get_member(int k, nn::Mlp<float>& out) const {
   }
 }
 
+void Critics::get_member_grads(int k, std::span<float> out) const {
+  if (ensemble_) {
+    nn::Mlp<float> tmp(spec_);
+    ensemble_->get_member_grads(k, tmp);
+    nn::copy_params<float>(tmp.grads(), out);
+  } else {
+    nn::copy_params<float>(mlps_[static_cast<std::size_t>(k)]->grads(), out);
+  }
+}
+
 void Critics::polyak_update(const Critics& source, float tau) {
   nn::polyak_update(params(), source.params(), tau);
 }

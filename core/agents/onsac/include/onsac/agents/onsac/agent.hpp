@@ -71,6 +71,7 @@ class OnsacAgent final : public train::Algorithm {
   struct CriticStep {
     std::vector<std::uint32_t> slots;  // G*B replay slots, group g at [g*B, (g+1)*B)
     nn::Matrix<float> input;           // (obs+act) x 2B*G: per group [s, a | s', a'] columns
+    nn::Matrix<float> next_eps;        // A x G*B: the noise of a' = tanh(mu + sigma eps)
     std::vector<float> next_log_prob;  // G*B: log pi(a'|s')
     nn::Matrix<float> target;          // K x B: y
     std::vector<double> loss;          // K: mean (y - Q)^2
@@ -141,7 +142,7 @@ class OnsacAgent final : public train::Algorithm {
   std::vector<float> obs_f_, next_obs_f_, action_f_;
   nn::Matrix<float> one_obs_, one_eps_;
   CriticStep cs_;
-  nn::Matrix<float> eps_next_, dY_;
+  nn::Matrix<float> dY_;
   std::vector<float> reward_, mask_;
   ActorBatch ab_;
   nn::Matrix<float> xa_, dxa_, dya_, d_action_, d_log_prob_;

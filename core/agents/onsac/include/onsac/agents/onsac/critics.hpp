@@ -54,6 +54,8 @@ class Critics {
 
   // Critic k as a stand-alone network of spec() (a copy; for tests and export).
   void get_member(int k, nn::Mlp<float>& out) const;
+  // Critic k's gradient (of the last backward), in the layout of a stand-alone network.
+  void get_member_grads(int k, std::span<float> out) const;
   // Polyak averaging of the flat buffers: this <- (1 - tau) this + tau source.
   void polyak_update(const Critics& source, float tau);
   void copy_params_from(const Critics& source);
