@@ -3,4 +3,5 @@
 # cli/algorithms.cpp maps an `algorithm = "..."` name to.
 add_subdirectory(common)
 add_subdirectory(onsac)
+add_subdirectory(ppo)
 add_subdirectory(random)
