@@ -1,5 +1,6 @@
 #include "algorithms.hpp"
 
+#include <onsac/agents/ppo/ppo.hpp>
 #include <onsac/agents/random/random_agent.hpp>
 
 #include <vector>
@@ -10,6 +11,8 @@ std::span<const AlgorithmEntry> algorithms() {
   static const std::vector<AlgorithmEntry> table = {
       {"random", "the uniform random policy (a baseline; learns nothing)",
        [](train::AlgorithmContext& ctx) { return agents::make_random(ctx); }},
+      {"ppo", "PPO (CleanRL ppo_continuous_action; the paper's baseline)",
+       [](train::AlgorithmContext& ctx) { return agents::make_ppo(ctx); }},
   };
   return table;
 }

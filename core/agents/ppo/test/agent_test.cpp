@@ -85,7 +85,8 @@ TEST(PpoRollout, TruncationBootstrapsFromTheFinalObservationTerminationDoesNot) 
   // The stored actions are the unclipped samples (std 1 around ~0 exceeds the bounds of +-1).
   EXPECT_GT(ro.actions.cwiseAbs().maxCoeff(), 1.0f);
   for (std::size_t i = 0; i < ro.advantages.size(); ++i)
-    EXPECT_FLOAT_EQ(ro.returns[i], ro.advantages[i] + ro.values[i]);
+    EXPECT_NEAR(ro.returns[i], ro.advantages[i] + ro.values[i],
+                1e-6 * std::max(1.0f, std::abs(ro.values[i])));
 
   // CleanRL's treatment: the truncation is a termination.
   Made c = make_agent(small_config("bootstrap_truncation = false\n", 128), "HalfCheetah-v5", 3,

@@ -116,8 +116,11 @@ TEST(RunningMeanStd, CheckpointRoundTripIsBitwise) {
 TEST(ObservationNormalizer, NormalisesWithTheStatisticsIncludingTheObservationAndClips) {
   const std::size_t dim = 3;
   auto x = data(30, dim, 5);
-  x[20 * dim + 1] = 1e4;  // an outlier: clipped to +10
-  ObservationNormalizer norm(dim, true, 10.0);
+  // An outlier. Among n samples that include it, |z| <= sqrt(n - 1) (it inflates the variance),
+  // so a clip of 3 is what the 21st sample can reach.
+  x[20 * dim + 1] = 1e4;
+  const double clip = 3.0;
+  ObservationNormalizer norm(dim, true, clip);
   std::vector<float> out(dim);
   bool clipped = false;
   for (std::size_t i = 0; i < 30; ++i) {
@@ -126,8 +129,8 @@ TEST(ObservationNormalizer, NormalisesWithTheStatisticsIncludingTheObservationAn
     for (std::size_t k = 0; k < dim; ++k) {
       const TwoPass r = two_pass(seen, dim, k, 1e-4);
       const double z = (x[i * dim + k] - r.mean) / std::sqrt(r.var + 1e-8);
-      const double expected = std::clamp(z, -10.0, 10.0);
-      clipped = clipped || expected == 10.0;
+      const double expected = std::clamp(z, -clip, clip);
+      clipped = clipped || expected == clip;
       EXPECT_NEAR(out[k], expected, 1e-5 * std::max(1.0, std::abs(expected))) << i << " " << k;
     }
   }
@@ -138,7 +141,10 @@ TEST(ObservationNormalizer, NormalisesWithTheStatisticsIncludingTheObservationAn
   const std::vector<double> probe = {0.5, -1.0, 2.0};
   norm.normalize(probe, out);
   for (std::size_t k = 0; k < dim; ++k)
-    EXPECT_NEAR(out[k], (probe[k] - mean[k]) / std::sqrt(norm.stats().var()[k] + 1e-8), 1e-5);
+    EXPECT_NEAR(
+        out[k],
+        std::clamp((probe[k] - mean[k]) / std::sqrt(norm.stats().var()[k] + 1e-8), -clip, clip),
+        1e-5);
   EXPECT_EQ(norm.stats().count(), count);
   // Disabled: the raw observation, statistics untouched.
   ObservationNormalizer off(dim, false, 10.0);
