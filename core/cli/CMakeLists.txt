@@ -4,7 +4,7 @@ add_executable(onsac main.cpp cmd_plugins.cpp cmd_train.cpp cmd_rollout.cpp cmd_
 target_compile_definitions(onsac PRIVATE ONSAC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(onsac PRIVATE
   onsac::plugin_host onsac::common onsac::config onsac::env onsac::train
-  onsac::agent_random onsac::agent_ppo
+  onsac::agent_random onsac::agent_ppo onsac::agent_onsac
   CLI11::CLI11 nlohmann_json::nlohmann_json onsac::warnings)
 install(TARGETS onsac RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

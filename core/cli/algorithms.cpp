@@ -1,5 +1,6 @@
 #include "algorithms.hpp"
 
+#include <onsac/agents/onsac/onsac.hpp>
 #include <onsac/agents/ppo/ppo.hpp>
 #include <onsac/agents/random/random_agent.hpp>
 
@@ -9,6 +10,8 @@ namespace onsac::cli {
 
 std::span<const AlgorithmEntry> algorithms() {
   static const std::vector<AlgorithmEntry> table = {
+      {"onsac", "ON-SAC (Kallel, Tosatto & D'Eramo, EWRL 2024): on-policy soft actor-critic",
+       [](train::AlgorithmContext& ctx) { return agents::make_onsac(ctx); }},
       {"random", "the uniform random policy (a baseline; learns nothing)",
        [](train::AlgorithmContext& ctx) { return agents::make_random(ctx); }},
       {"ppo", "PPO (CleanRL ppo_continuous_action; the paper's baseline)",

@@ -11,3 +11,11 @@ target_link_libraries(onsac_agent_onsac
 if(ONSAC_BUILD_TESTS)
   add_subdirectory(test)
 endif()
+
+if(ONSAC_BUILD_BENCHMARKS)
+  # Not a test: wall time of the pieces of an iteration (docs/performance.md, section ON-SAC).
+  add_executable(onsac_agent_onsac_bench bench/onsac_bench.cpp)
+  target_link_libraries(onsac_agent_onsac_bench PRIVATE onsac::agent_onsac
+    onsac::physics_mujoco_impl onsac::warnings)
+  add_dependencies(onsac_agent_onsac_bench onsac_optim_adam onsac_optim_rmsprop)
+endif()

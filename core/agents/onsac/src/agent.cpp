@@ -252,6 +252,18 @@ OnsacAgent::Collected OnsacAgent::collect() {
   return c;
 }
 
+void OnsacAgent::set_actor_batch(const nn::ConstMatrixRef<float>& obs,
+                                 std::span<const float> weight, std::span<const float> mask) {
+  const auto n = static_cast<std::size_t>(obs.cols());
+  if (obs.rows() != static_cast<nn::Index>(O_) || weight.size() != n || mask.size() != n ||
+      n > ab_.weight.size())
+    throw std::invalid_argument("set_actor_batch: shapes do not match D");
+  ab_.obs.leftCols(obs.cols()) = obs;
+  std::copy(weight.begin(), weight.end(), ab_.weight.begin());
+  std::copy(mask.begin(), mask.end(), ab_.mask.begin());
+  ab_.size = n;
+}
+
 // ------------------------------------------------------------------------------------------------
 // One critic step, for every critic i at once:
 //   minibatch (s, a, r, s', m) ~ B uniformly with replacement (one shared by all critics [ref],

@@ -14,9 +14,11 @@ constexpr double kThreshold = 300.0;
 TEST(Learning, InvertedPendulumFarBeyondRandom) {
   const std::string cfg =
       "[agent]\n"
-      "critic_updates = 500\n"
-      "warmup_steps = 5000\n"
-      "update_after = 5000\n"
+      "critic_updates = 250\n"
+      "warmup_steps = 2000\n"
+      "update_after = 2000\n"
+      "actor_hidden = [64, 64]\n"
+      "critic_hidden = [64, 64]\n"
       "threads = 2\n";
   auto a = make_agent(cfg, "InvertedPendulum-v5", 1);
   auto eval_env = make_env("InvertedPendulum-v5");
@@ -28,10 +30,11 @@ TEST(Learning, InvertedPendulumFarBeyondRandom) {
   double best = 0;
   while (a->env_steps() < 40'000) {
     a->iterate(m);
-    if (a->env_steps() >= 10'000 && a->iterations() % 5 == 0) {
+    if (a->env_steps() >= 5'000 && a->iterations() % 5 == 0) {
       const train::EvalResult r = train::evaluate(a->policy(), *eval_env, 10, false, rng);
       best = std::max(best, r.return_mean);
-      std::printf("env steps %6llu  train %7.1f  eval %7.1f  alpha %.2e\n",
+      std::printf("iteration %3llu  env steps %6llu  train %7.1f  eval %7.1f  alpha %.2e\n",
+                  static_cast<unsigned long long>(a->iterations()),
                   static_cast<unsigned long long>(a->env_steps()), m[0], r.return_mean, a->alpha());
       if (best >= kThreshold) break;
     }

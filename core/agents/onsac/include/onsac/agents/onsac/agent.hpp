@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -90,6 +91,10 @@ class OnsacAgent final : public train::Algorithm {
     double loss = 0, entropy = 0, grad_norm = 0, alpha_used = 0, alpha_loss = 0;
   };
   const ActorBatch& actor_batch() const noexcept { return ab_; }
+  // Replaces D (states as columns, one weight and mask each; at most the capacity of
+  // episodes_per_iteration full episodes), for benchmarks and tests of the actor step.
+  void set_actor_batch(const nn::ConstMatrixRef<float>& obs, std::span<const float> weight,
+                       std::span<const float> mask);
 
   // ---- state ----
   const OnsacConfig& config() const noexcept { return cfg_; }
