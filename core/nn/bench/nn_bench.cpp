@@ -14,9 +14,12 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace nn = onsac::nn;
 
@@ -47,6 +50,12 @@ nn::PolicySpec actor_spec(const Task& t) {
   return s;
 }
 
+// Optional column-chunk width (results do not depend on it; for tuning): ONSAC_NN_CHUNK=<cols>.
+template <class Net>
+void apply_chunk(Net& net) {
+  if (const char* c = std::getenv("ONSAC_NN_CHUNK")) net.set_chunk_cols(std::atoi(c));
+}
+
 // Multiply-adds of one MLP forward per column.
 double mlp_macs(nn::Index in, nn::Index out) {
   return double(in) * kHidden + double(kHidden) * kHidden + double(kHidden) * out;
@@ -69,6 +78,8 @@ void BM_CriticStep(benchmark::State& state) {
   nn::TanhGaussianPolicy<float> actor(actor_spec(t), &pool);
   critics.init(rng);
   actor.init(rng);
+  apply_chunk(critics);
+  apply_chunk(actor.network());
   critics.reserve(2 * B);
   actor.reserve(B, B);
   nn::Matrix<float> X(in, 2 * B), next_obs(t.obs, B), eps(t.act, B), r(1, B), m(1, B),
@@ -115,6 +126,8 @@ void BM_ActorStep(benchmark::State& state) {
   nn::TanhGaussianPolicy<float> actor(actor_spec(t), &pool);
   critics.init(rng);
   actor.init(rng);
+  apply_chunk(critics);
+  apply_chunk(actor.network());
   critics.reserve(chunk);
   actor.reserve(S, N);
   nn::Matrix<float> obs(t.obs, S), eps(t.act, N), w(1, N), X(in, chunk), dQ(kMembers, chunk),
@@ -165,6 +178,7 @@ void BM_EnsembleForward512(benchmark::State& state) {
   onsac::Rng rng(1);
   nn::Ensemble<float> critics(critic_spec(t), kMembers, &pool);
   critics.init(rng);
+  apply_chunk(critics);
   nn::Matrix<float> X(t.obs + t.act, 512);
   fill_normal(X, rng);
   critics.reserve(512);
@@ -181,6 +195,7 @@ void BM_EnsembleBackward256(benchmark::State& state) {
   onsac::Rng rng(1);
   nn::Ensemble<float> critics(critic_spec(t), kMembers, &pool);
   critics.init(rng);
+  apply_chunk(critics);
   nn::Matrix<float> X(t.obs + t.act, 512), dQ(kMembers, 256);
   fill_normal(X, rng);
   fill_normal(dQ, rng);
@@ -202,6 +217,9 @@ void args(benchmark::internal::Benchmark* b) {
   for (int task = 0; task < 2; ++task)
     for (int threads = 1; threads <= 2; ++threads) b->Args({task, threads});
   b->Unit(benchmark::kMillisecond)->UseRealTime();
+  // With --benchmark_repetitions=N: also the fastest repetition (robust on a shared machine).
+  b->ComputeStatistics(
+      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
 }
 
 }  // namespace

@@ -1,11 +1,27 @@
 #include <onsac/nn/activation.hpp>
 
+#include "simd.hpp"
+
 namespace onsac::nn {
 
 template <class T>
 void tanh_forward(View<const T> Z, View<T> H) noexcept {
+#if ONSAC_NN_AVX512
+  using S = simd::Simd<T>;
+  for (Index j = 0; j < Z.cols; ++j) {
+    const T* z = Z.col(j);
+    T* h = H.col(j);
+    Index i = 0;
+    for (; i + S::W <= Z.rows; i += S::W) S::store(h + i, S::tanh(S::load(z + i)));
+    if (i < Z.rows) {
+      const auto mk = S::mask(Z.rows - i);  // masked only in the tail (masked stores are slow)
+      S::store(h + i, S::tanh(S::load(z + i, mk)), mk);
+    }
+  }
+#else
   for (Index j = 0; j < Z.cols; ++j)
     VectorMap<T>(H.col(j), Z.rows).array() = ConstVectorMap<T>(Z.col(j), Z.rows).array().tanh();
+#endif
 }
 
 template <class T>

@@ -17,9 +17,10 @@ template <class T>
 void dense_backward_params(View<const T> dY, View<const T> X, View<T> dW, T* db,
                            GradMode mode) noexcept {
   if (mode == GradMode::skip) return;
-  const auto init = mode == GradMode::accumulate ? gemm::Init::accumulate : gemm::Init::zero;
-  gemm::nt(dY.rows, X.rows, dY.cols, dY.data, dY.ld, X.data, X.ld, dW.data, dW.ld, init);
-  row_sum(dY, db, mode);
+  const bool acc = mode == GradMode::accumulate;
+  // db = dY 1 is summed inside the product, in the same sequential order as row_sum().
+  gemm::nt<T>(dY.rows, X.rows, dY.cols, dY.data, dY.ld, X.data, X.ld, dW.data, dW.ld,
+              acc ? gemm::Init::accumulate : gemm::Init::zero, nullptr, db, acc);
 }
 
 template <class T>
@@ -40,6 +41,22 @@ void row_dot(View<const T> A, View<const T> B, T* out, GradMode mode) noexcept {
         ConstVectorMap<T>(A.col(j), A.rows).array() * ConstVectorMap<T>(B.col(j), A.rows).array();
 }
 
+template <class T>
+void row_sum_and_dot(View<const T> A, View<const T> B, T* sum_out, T* dot_out,
+                     GradMode mode) noexcept {
+  if (mode == GradMode::skip) return;
+  VectorMap<T> s(sum_out, A.rows), d(dot_out, A.rows);
+  if (mode == GradMode::overwrite) {
+    s.setZero();
+    d.setZero();
+  }
+  for (Index j = 0; j < A.cols; ++j) {
+    const auto a = ConstVectorMap<T>(A.col(j), A.rows).array();
+    s.array() += a;
+    d.array() += a * ConstVectorMap<T>(B.col(j), A.rows).array();
+  }
+}
+
 #define ONSAC_NN_INSTANTIATE(T)                                                             \
   template void dense_forward<T>(View<const T>, const T*, View<const T>, View<T>) noexcept; \
   template void dense_backward_input<T>(View<const T>, View<const T>, View<T>,              \
@@ -47,7 +64,8 @@ void row_dot(View<const T> A, View<const T> B, T* out, GradMode mode) noexcept {
   template void dense_backward_params<T>(View<const T>, View<const T>, View<T>, T*,         \
                                          GradMode) noexcept;                                \
   template void row_sum<T>(View<const T>, T*, GradMode) noexcept;                           \
-  template void row_dot<T>(View<const T>, View<const T>, T*, GradMode) noexcept;
+  template void row_dot<T>(View<const T>, View<const T>, T*, GradMode) noexcept;            \
+  template void row_sum_and_dot<T>(View<const T>, View<const T>, T*, T*, GradMode) noexcept;
 ONSAC_NN_INSTANTIATE(float)
 ONSAC_NN_INSTANTIATE(double)
 #undef ONSAC_NN_INSTANTIATE

@@ -1,14 +1,9 @@
 #include <onsac/nn/gemm.hpp>
 
+#include "simd.hpp"
+
 #include <algorithm>
 #include <cmath>
-
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#define ONSAC_NN_AVX512 1
-#else
-#define ONSAC_NN_AVX512 0
-#endif
 
 namespace onsac::nn::gemm {
 
@@ -28,58 +23,44 @@ void fill_init(Index m, Index n, T* C, Index ldc, Init init, const T* bias) noex
     for (Index i = 0; i < m; ++i) C[i + j * ldc] = init == Init::bias ? bias[i] : T(0);
 }
 
+template <class T>
+void row_sums(Index m, Index k, const T* A, Index lda, T* rowsum, bool accumulate) noexcept {
+  if (!accumulate) std::fill_n(rowsum, m, T(0));
+  for (Index p = 0; p < k; ++p)
+    for (Index i = 0; i < m; ++i) rowsum[i] += A[i + p * lda];
+}
+
 #if ONSAC_NN_AVX512
 
-template <class T>
-struct Simd;
-
-template <>
-struct Simd<float> {
-  using V = __m512;
-  using Mask = __mmask16;
-  static constexpr int W = 16;
-  static V zero() noexcept { return _mm512_setzero_ps(); }
-  static V load(const float* p) noexcept { return _mm512_loadu_ps(p); }
-  static V load(const float* p, Mask m) noexcept { return _mm512_maskz_loadu_ps(m, p); }
-  static void store(float* p, V v) noexcept { _mm512_storeu_ps(p, v); }
-  static void store(float* p, V v, Mask m) noexcept { _mm512_mask_storeu_ps(p, m, v); }
-  static V set1(float x) noexcept { return _mm512_set1_ps(x); }
-  static V fma(V a, V b, V c) noexcept { return _mm512_fmadd_ps(a, b, c); }
-  static Mask mask(Index n) noexcept { return static_cast<Mask>((1u << n) - 1u); }
-};
-
-template <>
-struct Simd<double> {
-  using V = __m512d;
-  using Mask = __mmask8;
-  static constexpr int W = 8;
-  static V zero() noexcept { return _mm512_setzero_pd(); }
-  static V load(const double* p) noexcept { return _mm512_loadu_pd(p); }
-  static V load(const double* p, Mask m) noexcept { return _mm512_maskz_loadu_pd(m, p); }
-  static void store(double* p, V v) noexcept { _mm512_storeu_pd(p, v); }
-  static void store(double* p, V v, Mask m) noexcept { _mm512_mask_storeu_pd(p, m, v); }
-  static V set1(double x) noexcept { return _mm512_set1_pd(x); }
-  static V fma(V a, V b, V c) noexcept { return _mm512_fmadd_pd(a, b, c); }
-  static Mask mask(Index n) noexcept { return static_cast<Mask>((1u << n) - 1u); }
-};
-
+using simd::Simd;
 constexpr int kNR = 8;
 
 // One MV*W x NR tile of C over a depth of kc. The last of the MV row vectors is masked when
 // kMasked (rows past m are neither read nor written). kBT: B is given transposed (Bt(j,p)).
-template <class T, int MV, int NR, bool kMasked, bool kBT>
+// kRowSum: also rs[rows] += sum over the depth of A's rows (rs then holds the running sums).
+template <class T, int MV, int NR, bool kMasked, bool kBT, bool kRowSum>
 inline void tile(Index kc, const T* __restrict A, Index lda, const T* __restrict B, Index ldb,
                  T* __restrict C, Index ldc, Init init, const T* __restrict bias,
-                 typename Simd<T>::Mask last) noexcept {
+                 typename Simd<T>::Mask last, T* __restrict rs) noexcept {
   using S = Simd<T>;
   using V = typename S::V;
   constexpr int W = S::W;
   V acc[NR][MV];
+  V sums[MV];
   auto load_rows = [&](const T* p, int v) -> V {
     if constexpr (kMasked) {
       if (v == MV - 1) return S::load(p, last);
     }
     return S::load(p);
+  };
+  auto store_rows = [&](T* p, V x, int v) {
+    if constexpr (kMasked) {
+      if (v == MV - 1) {
+        S::store(p, x, last);
+        return;
+      }
+    }
+    S::store(p, x);
   };
   if (init == Init::zero) {
     for (int c = 0; c < NR; ++c)
@@ -93,11 +74,17 @@ inline void tile(Index kc, const T* __restrict A, Index lda, const T* __restrict
       for (int c = 0; c < NR; ++c) acc[c][v] = b;
     }
   }
+  if constexpr (kRowSum) {
+    for (int v = 0; v < MV; ++v) sums[v] = load_rows(rs + v * W, v);
+  }
   if constexpr (kBT) {
     const T* bp = B;
     for (Index p = 0; p < kc; ++p) {
       V a[MV];
       for (int v = 0; v < MV; ++v) a[v] = load_rows(A + p * lda + v * W, v);
+      if constexpr (kRowSum) {
+        for (int v = 0; v < MV; ++v) sums[v] = S::add(sums[v], a[v]);
+      }
       for (int c = 0; c < NR; ++c) {
         const V b = S::set1(bp[c]);
         for (int v = 0; v < MV; ++v) acc[c][v] = S::fma(a[v], b, acc[c][v]);
@@ -117,24 +104,20 @@ inline void tile(Index kc, const T* __restrict A, Index lda, const T* __restrict
     }
   }
   for (int c = 0; c < NR; ++c)
-    for (int v = 0; v < MV; ++v) {
-      if constexpr (kMasked) {
-        if (v == MV - 1) {
-          S::store(C + c * ldc + v * W, acc[c][v], last);
-          continue;
-        }
-      }
-      S::store(C + c * ldc + v * W, acc[c][v]);
-    }
+    for (int v = 0; v < MV; ++v) store_rows(C + c * ldc + v * W, acc[c][v], v);
+  if constexpr (kRowSum) {
+    for (int v = 0; v < MV; ++v) store_rows(rs + v * W, sums[v], v);
+  }
 }
 
-template <class T, int MV, bool kMasked, bool kBT>
+template <class T, int MV, bool kMasked, bool kBT, bool kRowSum>
 inline void tile_nr(Index nr, Index kc, const T* A, Index lda, const T* B, Index ldb, T* C,
-                    Index ldc, Init init, const T* bias, typename Simd<T>::Mask last) noexcept {
+                    Index ldc, Init init, const T* bias, typename Simd<T>::Mask last,
+                    T* rs) noexcept {
   switch (nr) {
-#define ONSAC_NN_CASE(N)                                                        \
-  case N:                                                                       \
-    tile<T, MV, N, kMasked, kBT>(kc, A, lda, B, ldb, C, ldc, init, bias, last); \
+#define ONSAC_NN_CASE(N)                                                                     \
+  case N:                                                                                    \
+    tile<T, MV, N, kMasked, kBT, kRowSum>(kc, A, lda, B, ldb, C, ldc, init, bias, last, rs); \
     break;
     ONSAC_NN_CASE(1)
     ONSAC_NN_CASE(2)
@@ -150,17 +133,34 @@ inline void tile_nr(Index nr, Index kc, const T* A, Index lda, const T* B, Index
   }
 }
 
-template <class T, bool kBT>
-void product(Index m, Index n, Index k, const T* A, Index lda, const T* B, Index ldb, T* C,
-             Index ldc, Init init, const T* bias) noexcept {
+template <class T, bool kBT, bool kRowSum>
+inline void panel(Index mr, Index nr, Index kc, const T* A, Index lda, const T* B, Index ldb, T* C,
+                  Index ldc, Init init, const T* bias, T* rs) noexcept {
   using S = Simd<T>;
   constexpr Index W = S::W;
-  constexpr Index MR = 2 * W;
-  if (m <= 0 || n <= 0) return;
-  if (k <= 0) {
-    fill_init(m, n, C, ldc, init, bias);
+  if (mr == 2 * W) {
+    tile_nr<T, 2, false, kBT, kRowSum>(nr, kc, A, lda, B, ldb, C, ldc, init, bias, 0, rs);
+  } else if (mr > W) {
+    tile_nr<T, 2, true, kBT, kRowSum>(nr, kc, A, lda, B, ldb, C, ldc, init, bias, S::mask(mr - W),
+                                      rs);
+  } else if (mr == W) {
+    tile_nr<T, 1, false, kBT, kRowSum>(nr, kc, A, lda, B, ldb, C, ldc, init, bias, 0, rs);
+  } else {
+    tile_nr<T, 1, true, kBT, kRowSum>(nr, kc, A, lda, B, ldb, C, ldc, init, bias, S::mask(mr), rs);
+  }
+}
+
+template <class T, bool kBT>
+void product(Index m, Index n, Index k, const T* A, Index lda, const T* B, Index ldb, T* C,
+             Index ldc, Init init, const T* bias, T* rowsum, bool rowsum_acc) noexcept {
+  constexpr Index MR = 2 * Simd<T>::W;
+  if (m <= 0) return;
+  if (n <= 0 || k <= 0) {
+    if (n > 0) fill_init(m, n, C, ldc, init, bias);
+    if (rowsum) row_sums(m, k, A, lda, rowsum, rowsum_acc);
     return;
   }
+  if (rowsum && !rowsum_acc) std::fill_n(rowsum, m, T(0));
   for (Index jc = 0; jc < n; jc += kNC) {
     const Index nc = std::min(kNC, n - jc);
     for (Index pc = 0; pc < k; pc += kKC) {
@@ -176,19 +176,95 @@ void product(Index m, Index n, Index k, const T* A, Index lda, const T* B, Index
             const T* Ap = A + ir + pc * lda;
             T* Cp = C + ir + jr * ldc;
             const T* bp = bias ? bias + ir : nullptr;
-            if (mr == MR) {
-              tile_nr<T, 2, false, kBT>(nr, kc, Ap, lda, Bp, ldb, Cp, ldc, ini, bp, 0);
-            } else if (mr > W) {
-              tile_nr<T, 2, true, kBT>(nr, kc, Ap, lda, Bp, ldb, Cp, ldc, ini, bp, S::mask(mr - W));
-            } else if (mr == W) {
-              tile_nr<T, 1, false, kBT>(nr, kc, Ap, lda, Bp, ldb, Cp, ldc, ini, bp, 0);
-            } else {
-              tile_nr<T, 1, true, kBT>(nr, kc, Ap, lda, Bp, ldb, Cp, ldc, ini, bp, S::mask(mr));
+            if constexpr (kBT) {
+              if (rowsum && jr == 0) {
+                panel<T, true, true>(mr, nr, kc, Ap, lda, Bp, ldb, Cp, ldc, ini, bp, rowsum + ir);
+                continue;
+              }
             }
+            panel<T, kBT, false>(mr, nr, kc, Ap, lda, Bp, ldb, Cp, ldc, ini, bp, nullptr);
           }
         }
       }
     }
+  }
+}
+
+// m == 1, lda == 1: C(0, j) = init + dot(A, B(:, j)), four vector accumulators per column.
+template <class T>
+void row_times_matrix(Index n, Index k, const T* A, const T* B, Index ldb, T* C, Index ldc,
+                      Init init, const T* bias) noexcept {
+  using S = Simd<T>;
+  using V = typename S::V;
+  constexpr Index W = S::W;
+  for (Index j = 0; j < n; ++j) {
+    const T* b = B + j * ldb;
+    V acc[4] = {S::zero(), S::zero(), S::zero(), S::zero()};
+    Index p = 0;
+    for (; p + 4 * W <= k; p += 4 * W)
+      for (int u = 0; u < 4; ++u)
+        acc[u] = S::fma(S::load(A + p + u * W), S::load(b + p + u * W), acc[u]);
+    for (int u = 0; p + W <= k; p += W, ++u)
+      acc[u] = S::fma(S::load(A + p), S::load(b + p), acc[u]);
+    if (p < k) {
+      const auto mk = S::mask(k - p);
+      acc[3] = S::fma(S::load(A + p, mk), S::load(b + p, mk), acc[3]);
+    }
+    const T s = S::sum(S::add(S::add(acc[0], acc[1]), S::add(acc[2], acc[3])));
+    T& c = C[j * ldc];
+    c = (init == Init::zero ? T(0) : init == Init::bias ? bias[0] : c) + s;
+  }
+}
+
+// m == 1, ldc == 1 (a one-row weight gradient): C(0, j) = chain over p of A(0,p) * Bt(j,p),
+// vectorised across j (still one sequential FMA chain per element).
+template <class T>
+void row_times_transposed(Index n, Index k, const T* A, Index lda, const T* Bt, Index ldb, T* C,
+                          Init init, T* rowsum, bool rowsum_acc) noexcept {
+  using S = Simd<T>;
+  using V = typename S::V;
+  constexpr Index W = S::W;
+  constexpr int U = 4;
+  for (Index j0 = 0; j0 < n; j0 += U * W) {
+    V acc[U];
+    typename S::Mask mk[U];
+    for (int u = 0; u < U; ++u) {
+      const Index left = n - j0 - u * W;
+      mk[u] = left >= W ? S::mask(W) : left > 0 ? S::mask(left) : typename S::Mask(0);
+      acc[u] = init == Init::accumulate ? S::load(C + j0 + u * W, mk[u]) : S::zero();
+    }
+    for (Index p = 0; p < k; ++p) {
+      const V a = S::set1(A[p * lda]);
+      const T* b = Bt + j0 + p * ldb;
+      for (int u = 0; u < U; ++u) acc[u] = S::fma(a, S::load(b + u * W, mk[u]), acc[u]);
+    }
+    for (int u = 0; u < U; ++u) {
+      if (n - j0 - u * W >= W) {
+        S::store(C + j0 + u * W, acc[u]);  // masked stores are slow on AMD: only in the tail
+      } else {
+        S::store(C + j0 + u * W, acc[u], mk[u]);
+      }
+    }
+  }
+  if (rowsum) row_sums(Index(1), k, A, lda, rowsum, rowsum_acc);
+}
+
+void transpose8x8(const float* src, Index ld_src, float* dst, Index ld_dst) noexcept {
+  __m256 r[8], t[8];
+  for (int c = 0; c < 8; ++c) r[c] = _mm256_loadu_ps(src + c * ld_src);
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = _mm256_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm256_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+  }
+  for (int i = 0; i < 2; ++i) {
+    r[4 * i + 0] = _mm256_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    r[4 * i + 1] = _mm256_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    r[4 * i + 2] = _mm256_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    r[4 * i + 3] = _mm256_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  for (int i = 0; i < 4; ++i) {
+    _mm256_storeu_ps(dst + i * ld_dst, _mm256_permute2f128_ps(r[i], r[i + 4], 0x20));
+    _mm256_storeu_ps(dst + (i + 4) * ld_dst, _mm256_permute2f128_ps(r[i], r[i + 4], 0x31));
   }
 }
 
@@ -205,8 +281,10 @@ inline T madd(T a, T b, T c) noexcept {
 
 template <class T, bool kBT>
 void product(Index m, Index n, Index k, const T* A, Index lda, const T* B, Index ldb, T* C,
-             Index ldc, Init init, const T* bias) noexcept {
-  if (m <= 0 || n <= 0) return;
+             Index ldc, Init init, const T* bias, T* rowsum, bool rowsum_acc) noexcept {
+  if (m <= 0) return;
+  if (rowsum) row_sums(m, k, A, lda, rowsum, rowsum_acc);
+  if (n <= 0) return;
   fill_init(m, n, C, ldc, init, bias);
   for (Index j = 0; j < n; ++j) {
     T* c = C + j * ldc;
@@ -225,13 +303,25 @@ void product(Index m, Index n, Index k, const T* A, Index lda, const T* B, Index
 template <class T>
 void nn(Index m, Index n, Index k, const T* A, Index lda, const T* B, Index ldb, T* C, Index ldc,
         Init init, const T* bias) noexcept {
-  product<T, false>(m, n, k, A, lda, B, ldb, C, ldc, init, bias);
+#if ONSAC_NN_AVX512
+  if (m == 1 && lda == 1 && k > 0) {
+    row_times_matrix(n, k, A, B, ldb, C, ldc, init, bias);
+    return;
+  }
+#endif
+  product<T, false>(m, n, k, A, lda, B, ldb, C, ldc, init, bias, nullptr, false);
 }
 
 template <class T>
 void nt(Index m, Index n, Index k, const T* A, Index lda, const T* Bt, Index ldb, T* C, Index ldc,
-        Init init, const T* bias) noexcept {
-  product<T, true>(m, n, k, A, lda, Bt, ldb, C, ldc, init, bias);
+        Init init, const T* bias, T* rowsum, bool rowsum_accumulate) noexcept {
+#if ONSAC_NN_AVX512
+  if (m == 1 && ldc == 1 && init != Init::bias && k > 0) {
+    row_times_transposed(n, k, A, lda, Bt, ldb, C, init, rowsum, rowsum_accumulate);
+    return;
+  }
+#endif
+  product<T, true>(m, n, k, A, lda, Bt, ldb, C, ldc, init, bias, rowsum, rowsum_accumulate);
 }
 
 template <class T>
@@ -241,6 +331,16 @@ void transpose(Index rows, Index cols, const T* src, Index ld_src, T* dst, Index
     const Index j1 = std::min(cols, j0 + B);
     for (Index i0 = 0; i0 < rows; i0 += B) {
       const Index i1 = std::min(rows, i0 + B);
+#if ONSAC_NN_AVX512
+      if constexpr (std::is_same_v<T, float>) {
+        if (i1 - i0 == B && j1 - j0 == B) {
+          for (Index jj = j0; jj < j1; jj += 8)
+            for (Index ii = i0; ii < i1; ii += 8)
+              transpose8x8(src + ii + jj * ld_src, ld_src, dst + jj + ii * ld_dst, ld_dst);
+          continue;
+        }
+      }
+#endif
       for (Index j = j0; j < j1; ++j)
         for (Index i = i0; i < i1; ++i) dst[j + i * ld_dst] = src[i + j * ld_src];
     }
@@ -252,9 +352,9 @@ template void nn<float>(Index, Index, Index, const float*, Index, const float*, 
 template void nn<double>(Index, Index, Index, const double*, Index, const double*, Index, double*,
                          Index, Init, const double*) noexcept;
 template void nt<float>(Index, Index, Index, const float*, Index, const float*, Index, float*,
-                        Index, Init, const float*) noexcept;
+                        Index, Init, const float*, float*, bool) noexcept;
 template void nt<double>(Index, Index, Index, const double*, Index, const double*, Index, double*,
-                         Index, Init, const double*) noexcept;
+                         Index, Init, const double*, double*, bool) noexcept;
 template void transpose<float>(Index, Index, const float*, Index, float*, Index) noexcept;
 template void transpose<double>(Index, Index, const double*, Index, double*, Index) noexcept;
 

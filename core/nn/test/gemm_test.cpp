@@ -113,8 +113,10 @@ TYPED_TEST(GemmTest, EachElementIsASequentialFmaChain) {
   using T = TypeParam;
   if (!nn::gemm::exact_fma_chain()) GTEST_SKIP() << "portable kernels (no AVX-512)";
   onsac::Rng rng(12);
-  for (auto [m, n, k] : {std::tuple<Index, Index, Index>{37, 11, 300}, {256, 16, 256}, {3, 5, 7}}) {
+  for (auto [m, n, k] :
+       {std::tuple<Index, Index, Index>{37, 11, 300}, {256, 16, 256}, {3, 5, 7}, {1, 70, 300}}) {
     for (bool bt : {false, true}) {
+      if (m == 1 && !bt) continue;  // the documented exception: one-row nn() is a dot product
       const Operand<T> A(m, k, 1, rng);
       const Operand<T> B = bt ? Operand<T>(n, k, 0, rng) : Operand<T>(k, n, 0, rng);
       Operand<T> C(m, n, 0, rng);
@@ -126,6 +128,33 @@ TYPED_TEST(GemmTest, EachElementIsASequentialFmaChain) {
           for (Index p = 0; p < k; ++p) s = std::fma(A.at(i, p), bt ? B.at(j, p) : B.at(p, j), s);
           ASSERT_EQ(C.at(i, j), s) << m << "x" << n << "x" << k << " at " << i << "," << j;
         }
+    }
+  }
+}
+
+// The bias gradient fused into nt(): rowsum = sum_p A(i, p), bitwise the sequential sum.
+TYPED_TEST(GemmTest, FusedRowSumsAreSequentialSums) {
+  using T = TypeParam;
+  onsac::Rng rng(15);
+  for (auto [m, n, k] : {std::tuple<Index, Index, Index>{70, 33, 600}, {1, 256, 300}, {17, 3, 5}}) {
+    for (bool acc : {false, true}) {
+      const Operand<T> A(m, k, 2, rng), Bt(n, k, 1, rng);
+      Operand<T> C(m, n, 0, rng, true);
+      std::vector<T> rs(static_cast<std::size_t>(m)), expected(rs.size());
+      for (Index i = 0; i < m; ++i) {
+        rs[static_cast<std::size_t>(i)] = acc ? static_cast<T>(rng.normal()) : T(kGuard);
+        T s = acc ? rs[static_cast<std::size_t>(i)] : T(0);
+        for (Index p = 0; p < k; ++p) s += A.at(i, p);
+        expected[static_cast<std::size_t>(i)] = s;
+      }
+      nn::gemm::nt<T>(m, n, k, A.data.data(), A.ld, Bt.data.data(), Bt.ld, C.data.data(), C.ld,
+                      Init::zero, nullptr, rs.data(), acc);
+      EXPECT_EQ(rs, expected) << m << "x" << n << "x" << k;
+      // and the product itself is unaffected by the fused sum
+      Operand<T> C2(m, n, 0, rng, true);
+      nn::gemm::nt(m, n, k, A.data.data(), A.ld, Bt.data.data(), Bt.ld, C2.data.data(), C2.ld,
+                   Init::zero);
+      EXPECT_EQ(C.data, C2.data);
     }
   }
 }

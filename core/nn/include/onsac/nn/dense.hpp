@@ -32,5 +32,9 @@ void row_sum(View<const T> A, T* out, GradMode mode) noexcept;
 // out[i] (+)= sum_j A(i, j) * B(i, j).
 template <class T>
 void row_dot(View<const T> A, View<const T> B, T* out, GradMode mode) noexcept;
+// Both in one pass (bitwise equal to row_sum(A) and row_dot(A, B)).
+template <class T>
+void row_sum_and_dot(View<const T> A, View<const T> B, T* sum_out, T* dot_out,
+                     GradMode mode) noexcept;
 
 }  // namespace onsac::nn

@@ -31,10 +31,13 @@ void nn(Index m, Index n, Index k, const T* A, Index lda, const T* B, Index ldb,
         Init init, const T* bias = nullptr) noexcept;
 
 // C (m x n) = init + A (m x k) * Bt^T where Bt is n x k: Bt(j,p) = Bt[j + p*ldb]
-// (e.g. a weight gradient dW = dZ * X^T with X stored features x batch).
+// (e.g. a weight gradient dW = dZ * X^T with X stored features x batch). With rowsum != null it
+// also computes rowsum[i] = (rowsum_accumulate ? rowsum[i] : 0) + sum_p A(i, p), summed
+// sequentially over p (a bias gradient, fused into the product).
 template <class T>
 void nt(Index m, Index n, Index k, const T* A, Index lda, const T* Bt, Index ldb, T* C, Index ldc,
-        Init init, const T* bias = nullptr) noexcept;
+        Init init, const T* bias = nullptr, T* rowsum = nullptr,
+        bool rowsum_accumulate = false) noexcept;
 
 // dst (cols x rows) = src (rows x cols)^T.
 template <class T>
@@ -45,9 +48,9 @@ extern template void nn<float>(Index, Index, Index, const float*, Index, const f
 extern template void nn<double>(Index, Index, Index, const double*, Index, const double*, Index,
                                 double*, Index, Init, const double*) noexcept;
 extern template void nt<float>(Index, Index, Index, const float*, Index, const float*, Index,
-                               float*, Index, Init, const float*) noexcept;
+                               float*, Index, Init, const float*, float*, bool) noexcept;
 extern template void nt<double>(Index, Index, Index, const double*, Index, const double*, Index,
-                                double*, Index, Init, const double*) noexcept;
+                                double*, Index, Init, const double*, double*, bool) noexcept;
 extern template void transpose<float>(Index, Index, const float*, Index, float*, Index) noexcept;
 extern template void transpose<double>(Index, Index, const double*, Index, double*, Index) noexcept;
 
