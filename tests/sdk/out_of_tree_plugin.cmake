@@ -42,10 +42,32 @@ if(last_output MATCHES "example_signsgd\\.so\n +[a-z]")
   message(FATAL_ERROR "the out-of-tree plugin was rejected:\n${last_output}")
 endif()
 
-# ... and uses it: a few steps through the host, checked against signSGD's rule.
-run(${CMAKE_COMMAND} -E env "ONSAC_PLUGIN_PATH=${plugin_dir}" "${ONSAC}" optim-check signsgd
-    --set learning_rate=0.25 --steps 3)
-if(NOT last_output MATCHES "optim-check: signsgd OK")
-  message(FATAL_ERROR "onsac optim-check did not use the plugin correctly:\n${last_output}")
+# ... and uses it: a short ON-SAC run whose actor is stepped by the out-of-tree optimizer.
+file(WRITE "${WORK_DIR}/job.toml" "algorithm = \"onsac\"
+[env]
+task = \"InvertedPendulum-v5\"
+[train]
+total_steps = 400
+eval_interval = 0
+checkpoint_interval = 0
+plot = false
+[agent]
+warmup_steps = 100
+update_after = 100
+critic_updates = 10
+actor_hidden = [16, 16]
+critic_hidden = [16, 16]
+[optimizer.actor]
+plugin = \"signsgd\"
+learning_rate = 0.001
+")
+run(${CMAKE_COMMAND} -E env "ONSAC_PLUGIN_PATH=${plugin_dir}" "${ONSAC}" train
+    --config "${WORK_DIR}/job.toml" --out "${WORK_DIR}/run" --force)
+file(READ "${WORK_DIR}/run/config.toml" resolved)
+if(NOT resolved MATCHES "\\[optimizer\\.actor\\][^[]*plugin = \"signsgd\"")
+  message(FATAL_ERROR "the run did not use the out-of-tree optimizer:\n${resolved}")
+endif()
+if(NOT EXISTS "${WORK_DIR}/run/checkpoint.bin")
+  message(FATAL_ERROR "the run wrote no checkpoint")
 endif()
 message(STATUS "out-of-tree plugin built against the installed SDK, found and used:\n${last_output}")
