@@ -15,3 +15,12 @@ onsac_add_gtest(onsac_agent_onsac_learning_test
   LABELS integration)
 target_include_directories(onsac_agent_onsac_learning_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(onsac_agent_onsac_learning_test ${ONSAC_AGENT_TEST_PLUGINS})
+
+if(NOT ONSAC_SANITIZE)
+  onsac_add_gtest(onsac_agent_onsac_alloc_test
+    SOURCES alloc_test.cpp
+    LIBRARIES onsac::agent_onsac onsac::physics_mujoco_impl
+    LABELS unit)
+  target_include_directories(onsac_agent_onsac_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(onsac_agent_onsac_alloc_test ${ONSAC_AGENT_TEST_PLUGINS})
+endif()

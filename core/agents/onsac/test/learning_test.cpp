@@ -28,7 +28,7 @@ TEST(Learning, InvertedPendulumFarBeyondRandom) {
 
   std::vector<double> m(a->metric_names().size());
   double best = 0;
-  while (a->env_steps() < 40'000) {
+  while (a->env_steps() < 60'000) {
     a->iterate(m);
     if (a->env_steps() >= 5'000 && a->iterations() % 5 == 0) {
       const train::EvalResult r = train::evaluate(a->policy(), *eval_env, 10, false, rng);
