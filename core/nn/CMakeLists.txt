@@ -46,4 +46,10 @@ endif()
 if(ONSAC_BUILD_BENCHMARKS)
   add_executable(onsac_nn_bench bench/nn_bench.cpp)
   target_link_libraries(onsac_nn_bench PRIVATE onsac::nn benchmark::benchmark onsac::warnings)
+  # OpenMP only for the comparison with Eigen's multi-threaded product (BM_GemmEigen); the library
+  # itself uses its own thread pool.
+  find_package(OpenMP COMPONENTS CXX)
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(onsac_nn_bench PRIVATE OpenMP::OpenMP_CXX)
+  endif()
 endif()

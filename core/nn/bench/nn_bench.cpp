@@ -10,6 +10,7 @@
 //                backward through the actor (full parameter gradient).
 // Arguments: task (0 = Hopper 11+3, 1 = Humanoid 348+17), threads.
 #include <onsac/nn/ensemble.hpp>
+#include <onsac/nn/gemm.hpp>
 #include <onsac/nn/policy.hpp>
 
 #include <benchmark/benchmark.h>
@@ -212,6 +213,53 @@ void BM_EnsembleBackward256(benchmark::State& state) {
   state.counters["threads"] = static_cast<double>(state.range(1));
 }
 
+// The products alone at the hidden layer's shapes: the library's kernel against Eigen 3.4's
+// general product (C.noalias() = A * B, which allocates its packing workspace per call), the latter
+// with Eigen's OpenMP threads when the benchmark is built with OpenMP.
+// Arguments: n (columns), transposed B (0: C = A B as in forward, 1: C = A B^T as in dW), threads.
+void BM_GemmLibrary(benchmark::State& state) {
+  const nn::Index m = 256, k = 256, n = state.range(0);
+  const bool bt = state.range(1) != 0;
+  onsac::Rng rng(3);
+  nn::Matrix<float> A(m, k), B(bt ? n : k, bt ? k : n), C(m, n);
+  fill_normal(A, rng);
+  fill_normal(B, rng);
+  for (auto _ : state) {
+    if (bt) {
+      nn::gemm::nt<float>(m, n, k, A.data(), m, B.data(), n, C.data(), m, nn::gemm::Init::zero);
+    } else {
+      nn::gemm::nn<float>(m, n, k, A.data(), m, B.data(), k, C.data(), m, nn::gemm::Init::zero);
+    }
+    benchmark::DoNotOptimize(C.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * m * n * k * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_GemmEigen(benchmark::State& state) {
+  const nn::Index m = 256, k = 256, n = state.range(0);
+  const bool bt = state.range(1) != 0;
+  Eigen::setNbThreads(static_cast<int>(state.range(2)));
+  onsac::Rng rng(3);
+  nn::Matrix<float> A(m, k), B(bt ? n : k, bt ? k : n), C(m, n);
+  fill_normal(A, rng);
+  fill_normal(B, rng);
+  for (auto _ : state) {
+    if (bt) {
+      C.noalias() = A * B.transpose();
+    } else {
+      C.noalias() = A * B;
+    }
+    benchmark::DoNotOptimize(C.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2.0 * m * n * k * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = Eigen::nbThreads();
+  Eigen::setNbThreads(1);
+}
+
 void args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"task", "threads"});
   for (int task = 0; task < 2; ++task)
@@ -228,5 +276,25 @@ BENCHMARK(BM_CriticStep)->Apply(args);
 BENCHMARK(BM_ActorStep)->Apply(args)->Iterations(5);
 BENCHMARK(BM_EnsembleForward512)->Apply(args);
 BENCHMARK(BM_EnsembleBackward256)->Apply(args);
+
+BENCHMARK(BM_GemmLibrary)
+    ->ArgNames({"n", "bt"})
+    ->Args({256, 0})
+    ->Args({512, 0})
+    ->Args({32, 0})
+    ->Args({256, 1})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK(BM_GemmEigen)
+    ->ArgNames({"n", "bt", "threads"})
+    ->Args({256, 0, 1})
+    ->Args({512, 0, 1})
+    ->Args({32, 0, 1})
+    ->Args({256, 1, 1})
+    ->Args({256, 0, 2})
+    ->Args({512, 0, 2})
+    ->Args({256, 1, 2})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();
