@@ -38,7 +38,9 @@ run(${CMAKE_COMMAND} -E env "ONSAC_PLUGIN_PATH=${plugin_dir}" "${ONSAC}" plugins
 if(NOT last_output MATCHES "optimizer +signsgd +1\\.0\\.0 +[^\n]*example_signsgd\\.so")
   message(FATAL_ERROR "onsac plugins did not list the out-of-tree plugin:\n${last_output}")
 endif()
-if(last_output MATCHES "example_signsgd\\.so\n +[a-z]")
+string(FIND "${last_output}" "Rejected files" rejected_at)
+string(SUBSTRING "${last_output}" ${rejected_at} -1 rejected_part)
+if(rejected_part MATCHES "example_signsgd\\.so")
   message(FATAL_ERROR "the out-of-tree plugin was rejected:\n${last_output}")
 endif()
 
