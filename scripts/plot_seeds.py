@@ -16,6 +16,7 @@ too).
 """
 import argparse
 import csv
+import json
 import math
 import os
 import sys
@@ -82,7 +83,13 @@ def main():
         x, y = curve(rows, args.metric)
         if len(x) == 0:
             sys.exit(f"plot_seeds.py: {run}: no finite '{args.metric}' values")
-        curves.append((os.path.basename(os.path.normpath(run)), x, y))
+        label = os.path.basename(os.path.normpath(run))
+        try:
+            with open(os.path.join(run, "summary.json")) as f:
+                label = f"seed {json.load(f)['seed']}"
+        except (OSError, KeyError, ValueError):
+            pass
+        curves.append((label, x, y))
         f = final_return(rows, args.metric, args.last)
         finals.append(f)
         print(f"{run}: final {args.metric} (last {args.last} iterations) = {f:.1f}")
