@@ -5,7 +5,7 @@ onsac_add_gtest(onsac_agent_ppo_math_test
   LIBRARIES onsac::agent_ppo LABELS unit)
 
 onsac_add_gtest(onsac_agent_ppo_test
-  SOURCES agent_test.cpp
+  SOURCES agent_test.cpp configs_test.cpp
   LIBRARIES onsac::agent_ppo onsac::physics_mujoco_impl LABELS unit)
 target_include_directories(onsac_agent_ppo_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(onsac_agent_ppo_test onsac_optim_adam)
