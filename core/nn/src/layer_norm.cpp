@@ -13,51 +13,64 @@ namespace {
 
 using simd::Simd;
 
-// mean and 1 / sqrt(var + eps) of one column (two passes: mean, then squared deviations).
-template <class T>
-inline T column_rstd(const T* z, Index n, T eps, T& mean) noexcept {
+// mean and 1 / sqrt(var + eps) of G columns (two passes: mean, then squared deviations). The G
+// columns are interleaved only to overlap their dependency chains; every column gets exactly the
+// operations of G = 1, so results do not depend on the grouping.
+template <class T, int G>
+inline void columns_rstd(const T* const* z, Index n, T eps, T* mean, T* rstd) noexcept {
   using S = Simd<T>;
   using V = typename S::V;
   constexpr Index W = S::W;
-  V s0 = S::zero(), s1 = S::zero();
+  V s0[G], s1[G];
+  for (int g = 0; g < G; ++g) s0[g] = s1[g] = S::zero();
   Index i = 0;
-  for (; i + 2 * W <= n; i += 2 * W) {
-    s0 = S::add(s0, S::load(z + i));
-    s1 = S::add(s1, S::load(z + i + W));
+  for (; i + 2 * W <= n; i += 2 * W)
+    for (int g = 0; g < G; ++g) {
+      s0[g] = S::add(s0[g], S::load(z[g] + i));
+      s1[g] = S::add(s1[g], S::load(z[g] + i + W));
+    }
+  for (; i + W <= n; i += W)
+    for (int g = 0; g < G; ++g) s0[g] = S::add(s0[g], S::load(z[g] + i));
+  const Index tail = i;
+  if (tail < n)
+    for (int g = 0; g < G; ++g) s1[g] = S::add(s1[g], S::load(z[g] + tail, S::mask(n - tail)));
+  V m[G];
+  for (int g = 0; g < G; ++g) {
+    mean[g] = S::sum(S::add(s0[g], s1[g])) / T(n);
+    m[g] = S::set1(mean[g]);
+    s0[g] = s1[g] = S::zero();
   }
-  for (; i + W <= n; i += W) s0 = S::add(s0, S::load(z + i));
-  if (i < n) s1 = S::add(s1, S::load(z + i, S::mask(n - i)));
-  mean = S::sum(S::add(s0, s1)) / T(n);
-  const V m = S::set1(mean);
-  s0 = S::zero();
-  s1 = S::zero();
-  for (i = 0; i + 2 * W <= n; i += 2 * W) {
-    const V d0 = S::sub(S::load(z + i), m), d1 = S::sub(S::load(z + i + W), m);
-    s0 = S::fma(d0, d0, s0);
-    s1 = S::fma(d1, d1, s1);
+  for (i = 0; i + 2 * W <= n; i += 2 * W)
+    for (int g = 0; g < G; ++g) {
+      const V d0 = S::sub(S::load(z[g] + i), m[g]), d1 = S::sub(S::load(z[g] + i + W), m[g]);
+      s0[g] = S::fma(d0, d0, s0[g]);
+      s1[g] = S::fma(d1, d1, s1[g]);
+    }
+  for (; i + W <= n; i += W)
+    for (int g = 0; g < G; ++g) {
+      const V d = S::sub(S::load(z[g] + i), m[g]);
+      s0[g] = S::fma(d, d, s0[g]);
+    }
+  if (tail < n) {
+    const auto mk = S::mask(n - tail);
+    for (int g = 0; g < G; ++g) {
+      const V d = S::sub(S::load(z[g] + tail, mk), m[g], mk);
+      s1[g] = S::fma(d, d, s1[g]);
+    }
   }
-  for (; i + W <= n; i += W) {
-    const V d = S::sub(S::load(z + i), m);
-    s0 = S::fma(d, d, s0);
+  for (int g = 0; g < G; ++g) {
+    const T var = S::sum(S::add(s0[g], s1[g])) / T(n);
+    rstd[g] = T(1) / std::sqrt(var + eps);
   }
-  if (i < n) {
-    const auto mk = S::mask(n - i);
-    const V d = S::sub(S::load(z + i, mk), m, mk);
-    s1 = S::fma(d, d, s1);
-  }
-  const T var = S::sum(S::add(s0, s1)) / T(n);
-  return T(1) / std::sqrt(var + eps);
 }
 
 // xhat = (z - mean) * rstd (may overwrite z); y = gain * xhat + bias, then tanh when kTanh.
 template <class T, bool kTanh>
-inline T forward_column(const T* z, const T* gain, const T* bias, Index n, T eps, T* xhat,
-                        T* y) noexcept {
+inline void normalise_column(const T* z, const T* gain, const T* bias, Index n, T mean, T r,
+                             T* xhat, T* y) noexcept {
   using S = Simd<T>;
   using V = typename S::V;
   constexpr Index W = S::W;
-  T mean;
-  const T r = column_rstd(z, n, eps, mean);
   const V m = S::set1(mean), rv = S::set1(r);
   // Full vectors use plain loads and stores (masked stores are slow on AMD); the tail is masked.
   auto step = [&](Index i, auto mk, auto load, auto store) {
@@ -75,29 +88,59 @@ inline T forward_column(const T* z, const T* gain, const T* bias, Index n, T eps
     step(
         i, S::mask(n - i), [](const T* p, auto k) { return S::load(p, k); },
         [](T* p, V v, auto k) { S::store(p, v, k); });
-  return r;
+}
+
+// Columns [0, cols) of Z: statistics four columns at a time, then the normalisation per column.
+template <class T, bool kTanh>
+inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps, View<T> xhat,
+                            T* rstd, View<T> Y) noexcept {
+  constexpr int G = 4;
+  Index j = 0;
+  for (; j + G <= Z.cols; j += G) {
+    const T* z[G];
+    T mean[G], r[G];
+    for (int g = 0; g < G; ++g) z[g] = Z.col(j + g);
+    columns_rstd<T, G>(z, Z.rows, eps, mean, r);
+    for (int g = 0; g < G; ++g) {
+      rstd[j + g] = r[g];
+      normalise_column<T, kTanh>(z[g], gain, bias, Z.rows, mean[g], r[g], xhat.col(j + g),
+                                 Y.col(j + g));
+    }
+  }
+  for (; j < Z.cols; ++j) {
+    const T* z = Z.col(j);
+    T mean, r;
+    columns_rstd<T, 1>(&z, Z.rows, eps, &mean, &r);
+    rstd[j] = r;
+    normalise_column<T, kTanh>(z, gain, bias, Z.rows, mean, r, xhat.col(j), Y.col(j));
+  }
 }
 
 // With kTanh, d holds dL/dh on entry and becomes dL/dy = dL/dh * (1 - h^2). Then
-// dz = rstd * (g*d - mean(g*d) - xhat * mean(g*d*xhat)).
-template <class T, bool kTanh>
-inline void backward_column(T* d, const T* h, const T* xhat, T rstd, const T* gain, Index n,
-                            T* dz) noexcept {
+// dz = rstd * (g*d - mean(g*d) - xhat * mean(g*d*xhat)). G columns are interleaved in the first
+// pass (its two sums are dependency chains) with exactly the per-column operations of G = 1.
+template <class T, bool kTanh, int G>
+inline void backward_group(T* const* d, const T* const* h, const T* const* xhat, const T* rstd,
+                           const T* gain, Index n, T* const* dz) noexcept {
   using S = Simd<T>;
   using V = typename S::V;
   constexpr Index W = S::W;
   const V one = S::set1(T(1));
-  V s1 = S::zero(), s2 = S::zero();
+  V s1[G], s2[G];
+  for (int g = 0; g < G; ++g) s1[g] = s2[g] = S::zero();
   auto pass1 = [&](Index i, auto mk, auto load, auto store) {
-    V dv = load(d + i, mk);
-    if constexpr (kTanh) {
-      const V hv = load(h + i, mk);
-      dv = S::mul(dv, S::sub(one, S::mul(hv, hv)));
-      store(d + i, dv, mk);
+    const V gv = load(gain + i, mk);
+    for (int g = 0; g < G; ++g) {
+      V dv = load(d[g] + i, mk);
+      if constexpr (kTanh) {
+        const V hv = load(h[g] + i, mk);
+        dv = S::mul(dv, S::sub(one, S::mul(hv, hv)));
+        store(d[g] + i, dv, mk);
+      }
+      const V gd = S::mul(gv, dv);
+      s1[g] = S::add(s1[g], gd);
+      s2[g] = S::fma(gd, load(xhat[g] + i, mk), s2[g]);
     }
-    const V gd = S::mul(load(gain + i, mk), dv);
-    s1 = S::add(s1, gd);
-    s2 = S::fma(gd, load(xhat + i, mk), s2);
   };
   const auto load_full = [](const T* p, int) { return S::load(p); };
   const auto store_full = [](T* p, V v, int) { S::store(p, v); };
@@ -106,14 +149,44 @@ inline void backward_column(T* d, const T* h, const T* xhat, T rstd, const T* ga
   Index i = 0;
   for (; i + W <= n; i += W) pass1(i, 0, load_full, store_full);
   if (i < n) pass1(i, S::mask(n - i), load_tail, store_tail);
-  const V m1 = S::set1(S::sum(s1) / T(n)), m2 = S::set1(S::sum(s2) / T(n)), rv = S::set1(rstd);
-  auto pass2 = [&](Index i, auto mk, auto load, auto store) {
-    const V gd = S::mul(load(gain + i, mk), load(d + i, mk));
-    const V v = S::sub(S::sub(gd, m1), S::mul(load(xhat + i, mk), m2));
-    store(dz + i, S::mul(rv, v), mk);
-  };
-  for (i = 0; i + W <= n; i += W) pass2(i, 0, load_full, store_full);
-  if (i < n) pass2(i, S::mask(n - i), load_tail, store_tail);
+  for (int g = 0; g < G; ++g) {
+    const V m1 = S::set1(S::sum(s1[g]) / T(n)), m2 = S::set1(S::sum(s2[g]) / T(n));
+    const V rv = S::set1(rstd[g]);
+    auto pass2 = [&](Index i2, auto mk, auto load, auto store) {
+      const V gd = S::mul(load(gain + i2, mk), load(d[g] + i2, mk));
+      const V v = S::sub(S::sub(gd, m1), S::mul(load(xhat[g] + i2, mk), m2));
+      store(dz[g] + i2, S::mul(rv, v), mk);
+    };
+    for (i = 0; i + W <= n; i += W) pass2(i, 0, load_full, store_full);
+    if (i < n) pass2(i, S::mask(n - i), load_tail, store_tail);
+  }
+}
+
+template <class T, bool kTanh>
+inline void backward_columns(View<T> D, View<const T> H, View<const T> xhat, const T* rstd,
+                             const T* gain, View<T> dZ) noexcept {
+  constexpr int G = 4;
+  Index j = 0;
+  for (; j + G <= D.cols; j += G) {
+    T* d[G];
+    T* dz[G];
+    const T* h[G];
+    const T* x[G];
+    for (int g = 0; g < G; ++g) {
+      d[g] = D.col(j + g);
+      dz[g] = dZ.col(j + g);
+      h[g] = kTanh ? H.col(j + g) : nullptr;
+      x[g] = xhat.col(j + g);
+    }
+    backward_group<T, kTanh, G>(d, h, x, rstd + j, gain, D.rows, dz);
+  }
+  for (; j < D.cols; ++j) {
+    T* d = D.col(j);
+    T* dz = dZ.col(j);
+    const T* h = kTanh ? H.col(j) : nullptr;
+    const T* x = xhat.col(j);
+    backward_group<T, kTanh, 1>(&d, &h, &x, rstd + j, gain, D.rows, &dz);
+  }
 }
 
 #else  // portable Eigen-expression versions (same formulas)
@@ -134,6 +207,13 @@ inline T forward_column(const T* z, const T* gain, const T* bias, Index n, T eps
 }
 
 template <class T, bool kTanh>
+inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps, View<T> xhat,
+                            T* rstd, View<T> Y) noexcept {
+  for (Index j = 0; j < Z.cols; ++j)
+    rstd[j] = forward_column<T, kTanh>(Z.col(j), gain, bias, Z.rows, eps, xhat.col(j), Y.col(j));
+}
+
+template <class T, bool kTanh>
 inline void backward_column(T* d_in, const T* h_in, const T* xhat, T rstd, const T* gain, Index n,
                             T* dz) noexcept {
   auto d = VectorMap<T>(d_in, n).array();
@@ -148,6 +228,14 @@ inline void backward_column(T* d_in, const T* h_in, const T* xhat, T rstd, const
   VectorMap<T>(dz, n).array() = rstd * ((g * d - m1) - x * m2);
 }
 
+template <class T, bool kTanh>
+inline void backward_columns(View<T> D, View<const T> H, View<const T> xhat, const T* rstd,
+                             const T* gain, View<T> dZ) noexcept {
+  for (Index j = 0; j < D.cols; ++j)
+    backward_column<T, kTanh>(D.col(j), kTanh ? H.col(j) : nullptr, xhat.col(j), rstd[j], gain,
+                              D.rows, dZ.col(j));
+}
+
 #endif
 
 }  // namespace
@@ -155,16 +243,15 @@ inline void backward_column(T* d_in, const T* h_in, const T* xhat, T rstd, const
 template <class T>
 void layer_norm_forward(View<const T> Z, const T* gain, const T* bias, T eps, View<T> xhat, T* rstd,
                         View<T> Y) noexcept {
-  for (Index j = 0; j < Z.cols; ++j)
-    rstd[j] = forward_column<T, false>(Z.col(j), gain, bias, Z.rows, eps, xhat.col(j), Y.col(j));
+  forward_columns<T, false>(Z, gain, bias, eps, xhat, rstd, Y);
 }
 
 template <class T>
 void layer_norm_backward_input(View<const T> dY, View<const T> xhat, const T* rstd, const T* gain,
                                View<T> dZ) noexcept {
-  for (Index j = 0; j < dY.cols; ++j)
-    backward_column<T, false>(const_cast<T*>(dY.col(j)), nullptr, xhat.col(j), rstd[j], gain,
-                              dY.rows, dZ.col(j));
+  // Without the tanh step the first pass only reads dY.
+  const View<T> d{const_cast<T*>(dY.data), dY.rows, dY.cols, dY.ld};
+  backward_columns<T, false>(d, View<const T>{}, xhat, rstd, gain, dZ);
 }
 
 template <class T>
@@ -176,15 +263,13 @@ void layer_norm_backward_params(View<const T> dY, View<const T> xhat, T* dgain, 
 template <class T>
 void layer_norm_tanh_forward(View<T> Zx, const T* gain, const T* bias, T eps, T* rstd,
                              View<T> H) noexcept {
-  for (Index j = 0; j < Zx.cols; ++j)
-    rstd[j] = forward_column<T, true>(Zx.col(j), gain, bias, Zx.rows, eps, Zx.col(j), H.col(j));
+  forward_columns<T, true>(Zx, gain, bias, eps, Zx, rstd, H);
 }
 
 template <class T>
 void layer_norm_tanh_backward(View<T> D, View<const T> H, View<const T> xhat, const T* rstd,
                               const T* gain, View<T> dZ) noexcept {
-  for (Index j = 0; j < D.cols; ++j)
-    backward_column<T, true>(D.col(j), H.col(j), xhat.col(j), rstd[j], gain, D.rows, dZ.col(j));
+  backward_columns<T, true>(D, H, xhat, rstd, gain, dZ);
 }
 
 #define ONSAC_NN_INSTANTIATE(T)                                                                   \

@@ -85,6 +85,7 @@ Network<T>::Network(const MlpSpec& spec, Index members) : spec_(spec), K_(member
   d_.resize(static_cast<std::size_t>(L_));
   dz_.resize(static_cast<std::size_t>(L_));
   rstd_.resize(static_cast<std::size_t>(L_));
+  ln_part_.resize(static_cast<std::size_t>(L_));
 }
 
 template <class T>
@@ -135,6 +136,23 @@ void Network<T>::reserve(Index max_cols) {
   }
   y_.assign(n(K_ * out_[static_cast<std::size_t>(L_ - 1)]), T(0));
   x_copy_.assign(n(in_[0]), T(0));
+  size_ln_partials();
+}
+
+template <class T>
+void Network<T>::size_ln_partials() {
+  ln_part_chunks_ = (cap_ + chunk_ - 1) / chunk_;
+  if (!spec_.layer_norm) return;
+  for (Index l = 0; l + 1 < L_; ++l)
+    ln_part_[static_cast<std::size_t>(l)].assign(
+        static_cast<std::size_t>(ln_part_chunks_ * 2 * K_ * out_[static_cast<std::size_t>(l)]),
+        T(0));
+}
+
+template <class T>
+void Network<T>::set_chunk_cols(Index c) {
+  chunk_ = c < 1 ? 1 : c;
+  size_ln_partials();
 }
 
 template <class T>
@@ -296,9 +314,15 @@ void Network<T>::backward_chunk(Index j0, Index nc) noexcept {
                dh.data, dh.ld, gemm::Init::zero);
       const View<const T> h = act(h_[i - 1], l - 1, k, j0, nc);
       if (ln) {
-        layer_norm_tanh_backward<T>(dh, h, act(zx_[i - 1], l - 1, k, j0, nc),
-                                    rstd_[i - 1].data() + k * cap_ + j0, ln_gain(l - 1, k),
-                                    act(dz_[i - 1], l - 1, k, j0, nc));
+        const View<T> xh = act(zx_[i - 1], l - 1, k, j0, nc);
+        layer_norm_tanh_backward<T>(dh, h, xh, rstd_[i - 1].data() + k * cap_ + j0,
+                                    ln_gain(l - 1, k), act(dz_[i - 1], l - 1, k, j0, nc));
+        if (mode_ != GradMode::skip) {
+          // This chunk's share of the LayerNorm gain/bias gradients, while dY and xhat are hot.
+          const Index rows = K_ * out_[i - 1];
+          T* part = ln_part_[i - 1].data() + (j0 / chunk_) * 2 * rows + k * out_[i - 1];
+          row_sum_and_dot<T>(dh, xh, part, part + rows, GradMode::overwrite);
+        }
       } else {
         tanh_backward<T>(h, dh, dh);
       }
@@ -354,15 +378,22 @@ void Network<T>::param_task(const RowTask& t) noexcept {
   }
   dense_backward_params<T>(dz, x, dw, db, mode_);
   if (ln && !last) {
-    // Rows of the fused buffers: member k's block (layer >= 1) or the fused rows (layer 0).
-    const Index k = t.k < 0 ? 0 : t.k;
-    const View<T> d = act(d_[i], t.l, k, 0, B);
-    const View<T> xh = act(zx_[i], t.l, k, 0, B);
-    const Index o0 = t.k < 0 ? slot(0, 0).gain : slot(t.l, t.k).gain;
-    const Index o1 = t.k < 0 ? slot(0, 0).beta : slot(t.l, t.k).beta;
-    layer_norm_backward_params<T>(View<const T>{d.data + t.r0, rb, B, d.ld},
-                                  View<const T>{xh.data + t.r0, rb, B, xh.ld}, grads_ + o0 + t.r0,
-                                  grads_ + o1 + t.r0, mode_);
+    // LayerNorm gain/bias gradients: the per-chunk partial sums of backward_chunk, added in chunk
+    // order. Rows: member k's block (layer >= 1) or the fused rows (layer 0).
+    const Index rows = K_ * out_[i];
+    const Index r0 = (t.k < 0 ? 0 : t.k * out_[i]) + t.r0;
+    VectorMap<T> dbeta(grads_ + (t.k < 0 ? slot(0, 0).beta : slot(t.l, t.k).beta) + t.r0, rb);
+    VectorMap<T> dgain(grads_ + (t.k < 0 ? slot(0, 0).gain : slot(t.l, t.k).gain) + t.r0, rb);
+    if (mode_ == GradMode::overwrite) {
+      dbeta.setZero();
+      dgain.setZero();
+    }
+    const Index n_chunks = (B + chunk_ - 1) / chunk_;
+    const T* part = ln_part_[i].data();
+    for (Index c = 0; c < n_chunks; ++c) {
+      dbeta += ConstVectorMap<T>(part + c * 2 * rows + r0, rb);
+      dgain += ConstVectorMap<T>(part + c * 2 * rows + rows + r0, rb);
+    }
   }
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 namespace nn = onsac::nn;
 using nn::Index;
@@ -199,38 +200,51 @@ TEST(Mlp, GradModesOverwriteAccumulateSkip) {
   for (std::size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(net.grads()[i], g[i], 1e-12);
 }
 
-// Bitwise the same outputs and gradients with no pool, 1, 2 or 3 threads and any chunk width.
+// Bitwise the same outputs and gradients with no pool, 1, 2 or 3 threads. Across chunk widths the
+// outputs, input gradients and weight gradients are bitwise equal too; only the LayerNorm gain and
+// bias gradients (summed per chunk, then over chunks) round differently.
 TEST(Mlp, DeterministicAcrossThreadCountsAndChunks) {
   onsac::Rng rng(6);
   const auto spec = make_spec(11, {256, 256}, 6, true);
   const Matrix<float> X = t::random_matrix<float>(11, 301, rng),
                       C = t::random_matrix<float>(6, 301, rng);
-  std::vector<float> p;
-  Matrix<float> y0, dx0;
-  std::vector<float> g0;
-  for (int threads : {0, 1, 2, 3}) {
-    for (Index chunk : {32, 7}) {
+  struct Result {
+    Matrix<float> y, dx;
+    std::vector<float> g;
+  };
+  std::vector<Result> by_chunk;
+  for (Index chunk : {32, 7}) {
+    std::optional<Result> ref;
+    for (int threads : {0, 1, 2, 3}) {
       std::unique_ptr<nn::ThreadPool> pool =
           threads ? std::make_unique<nn::ThreadPool>(threads) : nullptr;
       nn::Mlp<float> net(spec, pool.get());
       net.set_chunk_cols(chunk);
       onsac::Rng init(99);
       net.init(init);
-      const Matrix<float> y = net.forward(X);
-      Matrix<float> dx(11, 301);
-      net.backward(C, nn::GradMode::overwrite, dx);
-      std::vector<float> g(net.grads().begin(), net.grads().end());
-      if (y0.size() == 0) {
-        y0 = y;
-        dx0 = dx;
-        g0 = g;
-      } else {
-        EXPECT_EQ(y, y0) << threads << " threads, chunk " << chunk;
-        EXPECT_EQ(dx, dx0) << threads << " threads, chunk " << chunk;
-        EXPECT_EQ(g, g0) << threads << " threads, chunk " << chunk;
+      Result r;
+      r.y = net.forward(X);
+      r.dx.resize(11, 301);
+      net.backward(C, nn::GradMode::overwrite, r.dx);
+      r.g.assign(net.grads().begin(), net.grads().end());
+      if (!ref) {
+        ref = r;
+        continue;
       }
+      EXPECT_EQ(r.y, ref->y) << threads << " threads, chunk " << chunk;
+      EXPECT_EQ(r.dx, ref->dx) << threads << " threads, chunk " << chunk;
+      EXPECT_EQ(r.g, ref->g) << threads << " threads, chunk " << chunk;
     }
+    by_chunk.push_back(*ref);
   }
+  EXPECT_EQ(by_chunk[0].y, by_chunk[1].y);
+  EXPECT_EQ(by_chunk[0].dx, by_chunk[1].dx);
+  EXPECT_LT(t::relative_error(by_chunk[1].g, by_chunk[0].g), 1e-5);
+  // Weight matrices' gradients are bitwise equal: check layer 1's W block explicitly.
+  const Index off_w1 = 256 * 11 + 256 + 2 * 256;  // W0, b0, gain0, beta0 precede W1
+  for (Index i = 0; i < 256 * 256; ++i)
+    ASSERT_EQ(by_chunk[0].g[static_cast<std::size_t>(off_w1 + i)],
+              by_chunk[1].g[static_cast<std::size_t>(off_w1 + i)]);
 }
 
 TEST(Mlp, ParameterCopiesPolyakAndExternalStorage) {

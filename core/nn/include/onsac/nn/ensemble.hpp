@@ -60,7 +60,7 @@ class Ensemble {
   Index capacity() const noexcept { return net_.capacity(); }
   void set_thread_pool(ThreadPool* pool) noexcept { pool_ = pool; }
   ThreadPool* thread_pool() const noexcept { return pool_; }
-  void set_chunk_cols(Index c) noexcept { net_.set_chunk_cols(c); }
+  void set_chunk_cols(Index c) { net_.set_chunk_cols(c); }
 
   // (K*out x B) for X (in x B).
   ConstMatrixMap<T> forward(const ConstMatrixRef<T>& X) {

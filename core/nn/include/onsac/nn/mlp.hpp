@@ -78,7 +78,7 @@ class Mlp {
   Index capacity() const noexcept { return net_.capacity(); }
   void set_thread_pool(ThreadPool* pool) noexcept { pool_ = pool; }
   ThreadPool* thread_pool() const noexcept { return pool_; }
-  void set_chunk_cols(Index c) noexcept { net_.set_chunk_cols(c); }
+  void set_chunk_cols(Index c) { net_.set_chunk_cols(c); }
 
   // Y (output_dim x B) for X (input_dim x B).
   ConstMatrixMap<T> forward(const ConstMatrixRef<T>& X) {

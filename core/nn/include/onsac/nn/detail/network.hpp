@@ -59,8 +59,10 @@ class Network {
   void reserve(Index max_cols);
   Index capacity() const noexcept { return cap_; }
 
-  // Column-chunk width of the parallel forward/backward (results do not depend on it).
-  void set_chunk_cols(Index c) noexcept { chunk_ = c < 1 ? 1 : c; }
+  // Column-chunk width of the parallel forward/backward (default 32). Outputs, deltas and weight
+  // gradients do not depend on it; the LayerNorm gain/bias gradients are summed per chunk and
+  // then over chunks in order, so they depend on it (never on the thread count). Allocates.
+  void set_chunk_cols(Index c);
 
   // Y = f(X) for X (in0 x B); grows the workspace when B exceeds capacity(). X is copied into
   // the workspace (backward needs it), so the caller's matrix may change or go away afterwards.
@@ -112,6 +114,11 @@ class Network {
   // rstd (K x cap, member-major); output Y (K*out x cap).
   using Buffer = std::vector<T, Eigen::aligned_allocator<T>>;
   std::vector<Buffer> zx_, h_, d_, dz_, rstd_;
+  // LayerNorm parameter-gradient partial sums per column chunk, per hidden layer:
+  // [chunk][beta sums (K*out) | gain sums (K*out)].
+  std::vector<Buffer> ln_part_;
+  Index ln_part_chunks_ = 0;
+  void size_ln_partials();
   Buffer y_;
   Buffer x_copy_;           // the forward input (in0 x cap)
   std::vector<Buffer> wt_;  // wt_[l]: transposed weights, K blocks of in_l x out_l (l = 0 fused)
