@@ -57,7 +57,7 @@ struct OnsacConfig {
   double log_std_max = 2.0;
   double hidden_gain = std::sqrt(2.0);
   double actor_output_gain = 0.01;
-  double critic_output_gain = 1.0;
+  double critic_output_gain = std::sqrt(2.0);  // [ref: the Q head uses the tanh init too]
 
   // ---- execution ----
   int threads = 0;  // threads of the network kernels, caller included (0: all hardware threads)
@@ -126,7 +126,8 @@ struct OnsacConfig {
     v("hidden_gain", hidden_gain, "orthogonal-init gain of hidden layers", positive());
     v("actor_output_gain", actor_output_gain, "orthogonal-init gain of the policy head",
       positive());
-    v("critic_output_gain", critic_output_gain, "orthogonal-init gain of the critic output",
+    v("critic_output_gain", critic_output_gain,
+      "orthogonal-init gain of the critic output (reference: sqrt 2, as its hidden layers)",
       positive());
     v("threads", threads, "threads of the network kernels (0: all hardware threads)", at_least(0));
   }
