@@ -2,6 +2,7 @@
 // (environments mid-episode) resumes to bit-identical checkpoints and metrics (the pattern of
 // tests/cli/train_command_test.cpp, with the learner).
 #include "run_command.hpp"
+#include "run_support.hpp"
 
 #include <onsac/train/checkpoint.hpp>
 
@@ -61,42 +62,6 @@ fs::path write_config(const fs::path& dir) {
 std::string train(const fs::path& config, const fs::path& out, const std::string& extra = "") {
   return quoted(kOnsac) + " train --config " + quoted(config.string()) + " --out " +
          quoted(out.string()) + " " + extra;
-}
-
-// metrics.csv without the columns that measure time.
-std::string metrics_without_time(const fs::path& run) {
-  std::ifstream in(run / "metrics.csv");
-  std::string line, out;
-  std::vector<bool> keep;
-  bool header = true;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    if (header) {
-      for (const auto& h : cells)
-        keep.push_back(h != "wall_time" && h != "env_steps_per_s" && h != "updates_per_s");
-      header = false;
-    }
-    for (size_t i = 0; i < cells.size(); ++i)
-      if (i < keep.size() && keep[i]) out += cells[i] + ",";
-    out += "\n";
-  }
-  return out;
-}
-
-void expect_same_checkpoints(const fs::path& a, const fs::path& b) {
-  const auto ca = train::Checkpoint::read(a / "checkpoint.bin");
-  const auto cb = train::Checkpoint::read(b / "checkpoint.bin");
-  ASSERT_EQ(ca.names(), cb.names());
-  for (const auto& name : ca.names()) {
-    if (name == "time/wall_time") continue;
-    const auto x = ca.get(name), y = cb.get(name);
-    ASSERT_EQ(x.size(), y.size()) << name;
-    EXPECT_TRUE(std::equal(x.begin(), x.end(), y.begin())) << "section " << name << " differs";
-  }
 }
 
 TEST(PpoTrainCommand, SameSeedRepeatsTheRunAndTheResolvedConfigRepeatsIt) {
