@@ -119,7 +119,10 @@ void BM_CriticStep(benchmark::State& state) {
 void BM_ActorStep(benchmark::State& state) {
   const Task& t = kTasks[static_cast<std::size_t>(state.range(0))];
   const int threads = static_cast<int>(state.range(1));
-  const nn::Index S = 5000, R = 10, N = S * R, chunk = 2000, in = t.obs + t.act;
+  // Critic evaluations run in chunks of columns (the workspaces of a chunk should stay in cache).
+  const char* env_chunk = std::getenv("ONSAC_NN_ACTOR_CHUNK");
+  const nn::Index S = 5000, R = 10, N = S * R, in = t.obs + t.act;
+  const nn::Index chunk = env_chunk ? std::atoi(env_chunk) : 256;
   const float alpha = 0.01f;
   nn::ThreadPool pool(threads);
   onsac::Rng rng(7);
