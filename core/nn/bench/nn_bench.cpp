@@ -112,6 +112,7 @@ void BM_CriticStep(benchmark::State& state) {
   const double flops = B * (2.0 * mlp_macs(t.obs, 2 * t.act) + 2.0 * fwd + bwd);
   state.counters["GFLOP/s"] =
       benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MFLOP"] = flops * 1e-6;  // per step (divide by the CPU time for a CPU rate)
   state.counters["threads"] = threads;
   state.SetLabel(std::string(t.name) + " K=5 B=256 2x256 LN");
 }
@@ -171,6 +172,7 @@ void BM_ActorStep(benchmark::State& state) {
   const double flops = S * (actor_fwd + actor_bwd) + N * (ens_fwd + ens_bwd);
   state.counters["GFLOP/s"] =
       benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MFLOP"] = flops * 1e-6;  // per step (divide by the CPU time for a CPU rate)
   state.counters["threads"] = threads;
   state.SetLabel(std::string(t.name) + " 5000x10 K=5 2x256 LN");
 }
@@ -190,6 +192,7 @@ void BM_EnsembleForward512(benchmark::State& state) {
   const double flops = 512 * 2.0 * kMembers * mlp_macs(t.obs + t.act, 1);
   state.counters["GFLOP/s"] =
       benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MFLOP"] = flops * 1e-6;  // per step (divide by the CPU time for a CPU rate)
   state.counters["threads"] = static_cast<double>(state.range(1));
 }
 
@@ -213,6 +216,7 @@ void BM_EnsembleBackward256(benchmark::State& state) {
       256 * 2.0 * kMembers * (mlp_macs(t.obs + t.act, 1) + double(kHidden) * kHidden + kHidden);
   state.counters["GFLOP/s"] =
       benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["MFLOP"] = flops * 1e-6;  // per step (divide by the CPU time for a CPU rate)
   state.counters["threads"] = static_cast<double>(state.range(1));
 }
 
