@@ -6,11 +6,17 @@
 
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace onsac::test {
@@ -56,6 +62,37 @@ inline void expect_same_checkpoints(const std::filesystem::path& a,
     ASSERT_EQ(x.size(), y.size()) << name;
     EXPECT_TRUE(std::equal(x.begin(), x.end(), y.begin())) << "section " << name << " differs";
   }
+}
+
+// Starts `onsac train --config config --out out` and kills it with SIGKILL as soon as its first
+// checkpoint exists. Returns false (with a test failure) if the run ended before it was killed.
+inline bool train_and_kill_after_first_checkpoint(const std::string& onsac,
+                                                  const std::filesystem::path& config,
+                                                  const std::filesystem::path& out,
+                                                  std::chrono::seconds patience) {
+  const pid_t pid = fork();
+  if (pid < 0) {
+    ADD_FAILURE() << "fork failed";
+    return false;
+  }
+  if (pid == 0) {
+    const std::string c = config.string(), o = out.string();
+    execl(onsac.c_str(), onsac.c_str(), "train", "--config", c.c_str(), "--out", o.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + patience;
+  while (!std::filesystem::exists(out / "checkpoint.bin") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFSIGNALED(status)) {
+    ADD_FAILURE() << "the run finished before it could be killed";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace onsac::test

@@ -167,21 +167,8 @@ episodes_per_iteration = 20
 
   // The same run, killed as soon as its first checkpoint exists.
   const fs::path killed = dir / "killed";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string c = cfg.string(), o = killed.string();
-    execl(kOnsac.c_str(), kOnsac.c_str(), "train", "--config", c.c_str(), "--out", o.c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (!fs::exists(killed / "checkpoint.bin") && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed";
+  ASSERT_TRUE(
+      train_and_kill_after_first_checkpoint(kOnsac, cfg, killed, std::chrono::seconds(120)));
   const auto before = train::Checkpoint::read(killed / "checkpoint.bin");
   EXPECT_LT(before.get_value<std::uint64_t>("trainer/env_steps"), 100000u);
 
