@@ -77,9 +77,15 @@ Network<T>::Network(const MlpSpec& spec, Index members) : spec_(spec), K_(member
       for (Index r0 = 0; r0 < out_[l]; r0 += kRowBlock)
         row_tasks_.push_back({l, k, r0, std::min(out_[l], r0 + kRowBlock)});
 
-  wt_.resize(static_cast<std::size_t>(L_));
-  for (Index l = 0; l < L_; ++l)
-    wt_[static_cast<std::size_t>(l)].assign(static_cast<std::size_t>(K_ * in_[l] * out_[l]), T(0));
+  wt_off_.resize(static_cast<std::size_t>(L_ + 1));
+  Index woff = 0;
+  for (Index l = 1; l < L_; ++l) {
+    wt_off_[static_cast<std::size_t>(l)] = woff;
+    woff += K_ * in_[static_cast<std::size_t>(l)] * out_[static_cast<std::size_t>(l)];
+  }
+  wt_off_[0] = woff;
+  wt_off_[static_cast<std::size_t>(L_)] = woff + K_ * in_[0] * out_[0];
+  size_wt(1);
   zx_.resize(static_cast<std::size_t>(L_));
   h_.resize(static_cast<std::size_t>(L_));
   d_.resize(static_cast<std::size_t>(L_));
@@ -266,16 +272,33 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
     if (mode == GradMode::overwrite) std::fill_n(grads_, n_params_, T(0));
     return;
   }
-  // 1. Transposed weights for the deltas (layer 0 only when the input gradient is wanted).
-  const Index n_tr = K_ * (L_ - 1) + (want_dx_ ? 1 : 0);
-  parallel_for(pool, n_tr, [&](Index t, int) { transpose_task(t); });
-  // 2. Deltas of every layer and the input gradient, by column chunks.
+  // 1. The transposed weights W^T for the deltas are made by each worker for itself on first use
+  //    (wt()): shared copies written by one core and read by the other measured 3x slower.
+  if (static_cast<Index>(wt_.size()) < pool_size(pool)) size_wt(pool_size(pool));
+  ++call_;
+  // 2. Deltas of every layer, by (member, column chunk). Chunk c belongs to pool worker c % T as
+  //    in the forward (its activations are in that core's cache) and each worker walks its chunks
+  //    member by member (reusing one member's transposed weights): task id
+  //    (k * per_worker + c / T) * T + c % T (T = nw workers), whose owner (id % T) is c % T. Then
+  //    the input gradient by chunks (it sums over the members).
   const Index chunk = chunk_;
   const Index n_chunks = (B + chunk - 1) / chunk;
-  parallel_for(pool, n_chunks, [&](Index t, int) {
-    const Index j0 = t * chunk;
-    backward_chunk(j0, std::min(chunk, B - j0));
-  });
+  if (L_ > 1) {
+    const Index nw = pool_size(pool);
+    const Index per_worker = (n_chunks + nw - 1) / nw;
+    parallel_for(pool, K_ * per_worker * nw, [&](Index t, int worker) {
+      const Index w = t % nw, k = (t / nw) / per_worker, c = ((t / nw) % per_worker) * nw + w;
+      if (c >= n_chunks) return;
+      const Index j0 = c * chunk;
+      backward_member_chunk(worker, k, j0, std::min(chunk, B - j0));
+    });
+  }
+  if (want_dx_) {
+    parallel_for(pool, n_chunks, [&](Index t, int worker) {
+      const Index j0 = t * chunk;
+      input_grad_chunk(worker, j0, std::min(chunk, B - j0));
+    });
+  }
   // 3. Parameter gradients, by row blocks.
   if (mode != GradMode::skip) {
     parallel_for(pool, static_cast<Index>(row_tasks_.size()),
@@ -284,25 +307,42 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
 }
 
 template <class T>
-void Network<T>::transpose_task(Index t) noexcept {
-  if (t < K_ * (L_ - 1)) {
-    const Index l = 1 + t / K_, k = t % K_;
-    const auto i = static_cast<std::size_t>(l);
-    const Slot& s = slot(l, k);
-    gemm::transpose(out_[i], in_[i], params_ + s.W, s.ldW, wt_[i].data() + k * in_[i] * out_[i],
-                    in_[i]);
-  } else {
-    const Index rows = K_ * out_[0];
-    gemm::transpose(rows, in_[0], params_ + slot(0, 0).W, rows, wt_[0].data(), in_[0]);
-  }
+void Network<T>::size_wt(int workers) {
+  wt_.resize(static_cast<std::size_t>(workers));
+  for (auto& b : wt_) b.assign(static_cast<std::size_t>(wt_off_.back()), T(0));
+  wt_done_.assign(static_cast<std::size_t>(workers * (K_ + 1)), 0);
 }
 
 template <class T>
-void Network<T>::backward_chunk(Index j0, Index nc) noexcept {
+const T* Network<T>::wt(int w, Index l, Index k) noexcept {
+  T* buf = wt_[static_cast<std::size_t>(w)].data();
+  std::uint64_t& done = wt_done_[static_cast<std::size_t>(w * (K_ + 1) + (l == 0 ? K_ : k))];
+  if (l == 0) {
+    const Index rows = K_ * out_[0];
+    if (done != call_)
+      gemm::transpose(rows, in_[0], params_ + slot(0, 0).W, rows, buf + wt_off_[0], in_[0]);
+    done = call_;
+    return buf + wt_off_[0];
+  }
+  if (done != call_) {
+    for (Index m = 1; m < L_; ++m) {
+      const auto i = static_cast<std::size_t>(m);
+      const Slot& s = slot(m, k);
+      gemm::transpose(out_[i], in_[i], params_ + s.W, s.ldW,
+                      buf + wt_off_[i] + k * in_[i] * out_[i], in_[i]);
+    }
+    done = call_;
+  }
+  const auto i = static_cast<std::size_t>(l);
+  return buf + wt_off_[i] + k * in_[i] * out_[i];
+}
+
+template <class T>
+void Network<T>::backward_member_chunk(int worker, Index k, Index j0, Index nc) noexcept {
   const bool ln = spec_.layer_norm;
   for (Index l = L_ - 1; l >= 1; --l) {
     const auto i = static_cast<std::size_t>(l);
-    for (Index k = 0; k < K_; ++k) {
+    {
       View<const T> dz;
       if (l + 1 == L_) {
         dz = {dy_.data + k * out_[i] + j0 * dy_.ld, out_[i], nc, dy_.ld};
@@ -310,8 +350,8 @@ void Network<T>::backward_chunk(Index j0, Index nc) noexcept {
         dz = act(ln ? dz_[i] : d_[i], l, k, j0, nc);
       }
       const View<T> dh = act(d_[i - 1], l - 1, k, j0, nc);
-      gemm::nn(in_[i], nc, out_[i], wt_[i].data() + k * in_[i] * out_[i], in_[i], dz.data, dz.ld,
-               dh.data, dh.ld, gemm::Init::zero);
+      gemm::nn(in_[i], nc, out_[i], wt(worker, l, k), in_[i], dz.data, dz.ld, dh.data, dh.ld,
+               gemm::Init::zero);
       const View<const T> h = act(h_[i - 1], l - 1, k, j0, nc);
       if (ln) {
         const View<T> xh = act(zx_[i - 1], l - 1, k, j0, nc);
@@ -328,7 +368,12 @@ void Network<T>::backward_chunk(Index j0, Index nc) noexcept {
       }
     }
   }
-  if (want_dx_) {
+}
+
+template <class T>
+void Network<T>::input_grad_chunk(int worker, Index j0, Index nc) noexcept {
+  const bool ln = spec_.layer_norm;
+  {
     const Index rows = K_ * out_[0];
     const T* dz;
     Index ld;
@@ -339,7 +384,7 @@ void Network<T>::backward_chunk(Index j0, Index nc) noexcept {
       dz = (ln ? dz_[0] : d_[0]).data() + j0 * rows;
       ld = rows;
     }
-    gemm::nn(in_[0], nc, rows, wt_[0].data(), in_[0], dz, ld, dx_.data + j0 * dx_.ld, dx_.ld,
+    gemm::nn(in_[0], nc, rows, wt(worker, 0, 0), in_[0], dz, ld, dx_.data + j0 * dx_.ld, dx_.ld,
              gemm::Init::zero);
   }
 }
@@ -378,8 +423,8 @@ void Network<T>::param_task(const RowTask& t) noexcept {
   }
   dense_backward_params<T>(dz, x, dw, db, mode_);
   if (ln && !last) {
-    // LayerNorm gain/bias gradients: the per-chunk partial sums of backward_chunk, added in chunk
-    // order. Rows: member k's block (layer >= 1) or the fused rows (layer 0).
+    // LayerNorm gain/bias gradients: the per-chunk partial sums of backward_member_chunk, added in
+    // chunk order. Rows: member k's block (layer >= 1) or the fused rows (layer 0).
     const Index rows = K_ * out_[i];
     const Index r0 = (t.k < 0 ? 0 : t.k * out_[i]) + t.r0;
     VectorMap<T> dbeta(grads_ + (t.k < 0 ? slot(0, 0).beta : slot(t.l, t.k).beta) + t.r0, rb);

@@ -25,23 +25,34 @@ struct ThreadPool::Impl {
   std::vector<std::thread> threads;
   std::mutex caller_mutex;  // one run() at a time
 
-  // The current job (written by the caller before `epoch` is bumped).
+  // The current job (written by the caller before `epoch` is bumped). Task t belongs to worker
+  // t % size(); worker w's j-th task is w + j * size(), taken through counters[w].
   TaskFn fn = nullptr;
   void* ctx = nullptr;
   Index n_tasks = 0;
-  std::atomic<Index> next{0};
+  struct alignas(64) Counter {
+    std::atomic<Index> next{0};
+  };
+  std::unique_ptr<Counter[]> counters;
+  int size = 1;
   std::atomic<int> pending{0};
 
   std::atomic<std::uint32_t> epoch{0};
   std::atomic<int> sleepers{0};
   std::atomic<bool> stop{false};
 
+  // Own tasks first, in order (a thread keeps the same columns across calls: cache locality),
+  // then the remaining tasks of the others (load balance when a thread is slow or descheduled).
   void work(int worker) noexcept {
     t_inside_task = true;
-    for (;;) {
-      const Index t = next.fetch_add(1, std::memory_order_relaxed);
-      if (t >= n_tasks) break;
-      fn(ctx, t, worker);
+    for (int d = 0; d < size; ++d) {
+      const int owner = (worker + d) % size;
+      const Index count = (n_tasks - owner + size - 1) / size;
+      for (;;) {
+        const Index j = counters[owner].next.fetch_add(1, std::memory_order_relaxed);
+        if (j >= count) break;
+        fn(ctx, owner + j * size, worker);
+      }
     }
     t_inside_task = false;
   }
@@ -83,6 +94,8 @@ int ThreadPool::hardware_threads() noexcept {
 ThreadPool::ThreadPool(int threads, int spin_us) : impl_(std::make_unique<Impl>()) {
   if (threads <= 0) threads = hardware_threads();
   impl_->spin_us = std::max(0, spin_us);
+  impl_->size = threads;
+  impl_->counters = std::make_unique<Impl::Counter[]>(static_cast<std::size_t>(threads));
   impl_->threads.reserve(static_cast<std::size_t>(threads - 1));
   for (int w = 1; w < threads; ++w)
     impl_->threads.emplace_back([this, w] { impl_->worker_loop(w); });
@@ -111,7 +124,7 @@ void ThreadPool::run(Index n_tasks, TaskFn fn, void* ctx) noexcept {
   p.fn = fn;
   p.ctx = ctx;
   p.n_tasks = n_tasks;
-  p.next.store(0, std::memory_order_relaxed);
+  for (int w = 0; w < p.size; ++w) p.counters[w].next.store(0, std::memory_order_relaxed);
   p.pending.store(static_cast<int>(p.threads.size()), std::memory_order_relaxed);
   p.epoch.fetch_add(1, std::memory_order_seq_cst);  // publishes the job
   if (p.sleepers.load(std::memory_order_seq_cst) > 0) p.epoch.notify_all();

@@ -90,7 +90,7 @@ class Ensemble {
   static ConstMatrixMap<T> map(View<const T> v) noexcept {
     return {v.data, v.rows, v.cols, Eigen::OuterStride<>(v.ld)};
   }
-  std::vector<T> own_params_, own_grads_;
+  ParamBuffer<T> own_params_, own_grads_;
   detail::Network<T> net_;
   ThreadPool* pool_ = nullptr;
 };

@@ -120,7 +120,7 @@ class Mlp {
     return {v.data, v.rows, v.cols, Eigen::OuterStride<>(v.ld)};
   }
 
-  std::vector<T> own_params_, own_grads_;
+  ParamBuffer<T> own_params_, own_grads_;
   detail::Network<T> net_;
   ThreadPool* pool_ = nullptr;
 };

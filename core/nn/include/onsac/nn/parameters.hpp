@@ -7,8 +7,16 @@
 #include <algorithm>
 #include <cassert>
 #include <span>
+#include <vector>
 
 namespace onsac::nn {
+
+// Storage of a network's flat parameter (or gradient) buffer: 64-byte aligned, so that the weight
+// matrices (whose offsets are multiples of 16 floats for the usual sizes) start on cache lines and
+// the kernels' vector loads do not straddle two lines. Caller-provided storage (Mlp's external
+// constructor) should be aligned the same way for full speed.
+template <class T>
+using ParamBuffer = std::vector<T, Eigen::aligned_allocator<T>>;
 
 template <class T>
 void copy_params(std::span<const T> src, std::span<T> dst) noexcept {

@@ -138,10 +138,10 @@ class TanhGaussianPolicy {
   }
 
  private:
-  static std::span<T> mlp_span(std::vector<T>& v, const PolicySpec& spec) {
+  static std::span<T> mlp_span(ParamBuffer<T>& v, const PolicySpec& spec) {
     return {v.data(), static_cast<std::size_t>(Mlp<T>::num_params(spec.mlp()))};
   }
-  std::span<T> tail(std::vector<T>& v) noexcept {
+  std::span<T> tail(ParamBuffer<T>& v) noexcept {
     const auto p = static_cast<std::size_t>(Mlp<T>::num_params(spec_.mlp()));
     return {v.data() + p, v.size() - p};
   }
@@ -162,7 +162,7 @@ class TanhGaussianPolicy {
   }
 
   PolicySpec spec_;
-  std::vector<T> params_, grads_;
+  ParamBuffer<T> params_, grads_;
   Mlp<T> net_;
   TanhGaussian<T> head_;
   Matrix<T> actions_, logp_, dhead_, mean_;

@@ -2,9 +2,11 @@
 //
 // run(n, fn, ctx) calls fn(ctx, task, worker) once for every task in [0, n), spread over the
 // calling thread (worker 0) and the pool's threads (workers 1..size()-1), and returns when all
-// tasks are done. Tasks are handed out dynamically, so which thread runs a task depends on timing;
-// the network code makes every task write a disjoint part of the output with a fixed sequence of
-// floating-point operations, so results are bitwise identical whatever the thread count or timing.
+// tasks are done. Task t belongs to worker t % size(): each worker runs its own tasks in increasing
+// order (so the same columns stay on the same core from one call to the next), then helps with the
+// others' remaining tasks, so which thread runs a task can still depend on timing. The network code
+// makes every task write a disjoint part of the output with a fixed sequence of floating-point
+// operations, so results are bitwise identical whatever the thread count or timing.
 //
 // run() allocates nothing, takes no std::function and may be called from one thread at a time
 // (calls from several threads are serialised). A call made from inside a task runs serially.

@@ -10,8 +10,9 @@
 // the same layout.
 //
 // Parallel work (see README.md): forward = one parallel region over column chunks; backward =
-// transposes of the weights, then column chunks (all deltas, input gradient), then row blocks of
-// the parameter gradients. Every task writes disjoint outputs with a fixed operation sequence.
+// transposes of the weights (caller), then (member, column chunk) tasks for the deltas, column
+// chunks for the input gradient, then row blocks of the parameter gradients. Every task writes
+// disjoint outputs with a fixed operation sequence.
 #pragma once
 
 #include <onsac/common/random.hpp>
@@ -21,6 +22,7 @@
 
 #include <onsac/nn/detail/eigen.hpp>
 
+#include <cstdint>
 #include <vector>
 
 namespace onsac::nn::detail {
@@ -94,8 +96,12 @@ class Network {
               Index nc) const noexcept;
 
   void forward_chunk(Index j0, Index nc) noexcept;
-  void transpose_task(Index t) noexcept;
-  void backward_chunk(Index j0, Index nc) noexcept;
+  // The transposed weights of member k (k = K: layer 0, all members) in worker w's own copy,
+  // made on first use in this backward call (so they stay in the cache of the core that uses them).
+  const T* wt(int w, Index l, Index k) noexcept;
+  void size_wt(int workers);
+  void backward_member_chunk(int worker, Index k, Index j0, Index nc) noexcept;
+  void input_grad_chunk(int worker, Index j0, Index nc) noexcept;
   void param_task(const RowTask& t) noexcept;
 
   MlpSpec spec_;
@@ -120,8 +126,13 @@ class Network {
   Index ln_part_chunks_ = 0;
   void size_ln_partials();
   Buffer y_;
-  Buffer x_copy_;           // the forward input (in0 x cap)
-  std::vector<Buffer> wt_;  // wt_[l]: transposed weights, K blocks of in_l x out_l (l = 0 fused)
+  Buffer x_copy_;  // the forward input (in0 x cap)
+  // Per pool worker: transposed weights, for each layer l >= 1 K blocks of in_l x out_l, then
+  // layer 0 (in0 x K*out0); wt_done_[w * (K + 1) + k] == backward call id when ready.
+  std::vector<Buffer> wt_;
+  std::vector<Index> wt_off_;  // offset of layer l's blocks in a worker's buffer
+  std::vector<std::uint64_t> wt_done_;
+  std::uint64_t call_ = 0;
 
   // State of the current call.
   View<const T> x_{};
