@@ -211,10 +211,22 @@ View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep)
   if (n_keep < n_chunks &&
       (static_cast<Index>(scratch_.size()) < pool_size(pool) || scratch_cols_ != chunk))
     size_scratch(pool_size(pool));
-  parallel_for(pool, n_chunks, [&](Index t, int worker) {
-    const Index j0 = t * chunk, nc = std::min(chunk, X.cols - j0);
-    for (Index j = j0; j < j0 + nc; ++j) std::copy_n(X.col(j), in_[0], x_copy_.data() + j * in_[0]);
-    forward_chunk(worker, j0, nc, t < n_keep);
+  // (member, column chunk) tasks. Chunk c belongs to worker c % T (T = nw workers; the backward
+  // finds its activations in that core's cache), and each worker runs its chunks member by member,
+  // so that one member's weights stay in the core's L2 cache over its chunks (all members' weights
+  // do not fit): task id (k * per_worker + c / T) * T + c % T, whose owner (id % T) is c % T.
+  // Layer 0 reads the caller's X; the task of member 0 copies its chunk of X for backward.
+  x_in_ = X;
+  const Index nw = pool_size(pool);
+  const Index per_worker = (n_chunks + nw - 1) / nw;
+  parallel_for(pool, K_ * per_worker * nw, [&](Index t, int worker) {
+    const Index w = t % nw, k = (t / nw) / per_worker, c = ((t / nw) % per_worker) * nw + w;
+    if (c >= n_chunks) return;
+    const Index j0 = c * chunk, nc = std::min(chunk, X.cols - j0);
+    if (k == 0)
+      for (Index j = j0; j < j0 + nc; ++j)
+        std::copy_n(X.col(j), in_[0], x_copy_.data() + j * in_[0]);
+    forward_member_chunk(worker, k, j0, nc, c < n_keep);
   });
   return output();
 }
@@ -229,7 +241,7 @@ void Network<T>::size_scratch(int workers) {
 }
 
 template <class T>
-void Network<T>::forward_chunk(int worker, Index j0, Index nc, bool keep) noexcept {
+void Network<T>::forward_member_chunk(int worker, Index k, Index j0, Index nc, bool keep) noexcept {
   const bool ln = spec_.layer_norm;
   const T eps = static_cast<T>(spec_.layer_norm_eps);
   // Hidden layer l of member k: where its pre-activation z (xhat after LayerNorm) and its output
@@ -260,32 +272,30 @@ void Network<T>::forward_chunk(int worker, Index j0, Index nc, bool keep) noexce
       tanh_forward<T>(h, h);
     }
   };
-  // Member by member, each layer right after the one before (its output is still in L1). Layer 0
-  // is stored fused ((K*out0) x in0); member k's rows of it are a product of their own, which
-  // computes every element exactly as the fused product would (gemm.hpp).
-  for (Index k = 0; k < K_; ++k) {
-    for (Index l = 0; l < L_; ++l) {
-      const auto i = static_cast<std::size_t>(l);
-      const bool last = l + 1 == L_;
-      View<const T> prev;
-      if (l == 0) {
-        prev = {x_.data + j0 * x_.ld, in_[0], nc, x_.ld};
-      } else {
-        const View<T> h = h_of(l - 1, k);
-        prev = {h.data, h.rows, h.cols, h.ld};
-      }
-      View<T> dst;
-      if (last) {
-        const Index rows = K_ * out_[i];
-        dst = {y_.data() + k * out_[i] + j0 * rows, out_[i], nc, rows};
-      } else {
-        dst = z_of(l, k);
-      }
-      const Slot& s = slot(l, k);
-      gemm::nn(out_[i], nc, in_[i], params_ + s.W, s.ldW, prev.data, prev.ld, dst.data, dst.ld,
-               gemm::Init::bias, params_ + s.b);
-      if (!last) hidden_forward(l, k);
+  // Each layer right after the one before (its output is still in L1). Layer 0 is stored fused
+  // ((K*out0) x in0); member k's rows of it are a product of their own, which computes every
+  // element exactly as the fused product would (gemm.hpp).
+  for (Index l = 0; l < L_; ++l) {
+    const auto i = static_cast<std::size_t>(l);
+    const bool last = l + 1 == L_;
+    View<const T> prev;
+    if (l == 0) {
+      prev = {x_in_.data + j0 * x_in_.ld, in_[0], nc, x_in_.ld};
+    } else {
+      const View<T> h = h_of(l - 1, k);
+      prev = {h.data, h.rows, h.cols, h.ld};
     }
+    View<T> dst;
+    if (last) {
+      const Index rows = K_ * out_[i];
+      dst = {y_.data() + k * out_[i] + j0 * rows, out_[i], nc, rows};
+    } else {
+      dst = z_of(l, k);
+    }
+    const Slot& s = slot(l, k);
+    gemm::nn(out_[i], nc, in_[i], params_ + s.W, s.ldW, prev.data, prev.ld, dst.data, dst.ld,
+             gemm::Init::bias, params_ + s.b);
+    if (!last) hidden_forward(l, k);
   }
 }
 

@@ -9,10 +9,11 @@
 // For K = 1 this is the plain per-layer order [W, b, gain, beta] of an MLP. The gradient buffer has
 // the same layout.
 //
-// Parallel work (see README.md): forward = one parallel region over column chunks; backward =
-// transposes of the weights (caller), then (member, column chunk) tasks for the deltas, column
-// chunks for the input gradient, then row blocks of the parameter gradients. Every task writes
-// disjoint outputs with a fixed operation sequence.
+// Parallel work (see README.md): forward = one parallel region over (member, column chunk) tasks,
+// each worker's chunks member by member; backward = transposes of the weights (caller), then
+// (member, column chunk) tasks for the deltas, column chunks for the input gradient, then row
+// blocks of the parameter gradients. Every task writes disjoint outputs with a fixed operation
+// sequence.
 #pragma once
 
 #include <onsac/common/random.hpp>
@@ -99,7 +100,8 @@ class Network {
   View<T> act(const std::vector<T, Eigen::aligned_allocator<T>>& buf, Index l, Index k, Index j0,
               Index nc) const noexcept;
 
-  void forward_chunk(int worker, Index j0, Index nc, bool keep) noexcept;
+  // Member k's layers on columns [j0, j0 + nc) of the forward input; keep: into the workspaces.
+  void forward_member_chunk(int worker, Index k, Index j0, Index nc, bool keep) noexcept;
   // The transposed weights of member k (k = K: layer 0, all members) in worker w's own copy,
   // made on first use in this backward call (so they stay in the cache of the core that uses them).
   const T* wt(int w, Index l, Index k) noexcept;
@@ -144,7 +146,8 @@ class Network {
   void size_scratch(int workers);
 
   // State of the current call.
-  View<const T> x_{};
+  View<const T> x_{};     // the forward input as kept for backward (x_copy_)
+  View<const T> x_in_{};  // the caller's forward input (valid during forward only)
   Index fwd_cols_ = 0;
   Index kept_cols_ = 0;
   View<const T> dy_{};
