@@ -1,6 +1,7 @@
-# onsac::agent_common: replay buffer, action rescaling, Rng checkpointing; generic over agents.
+# onsac::agent_common: replay buffer, action rescaling, Rng checkpointing, the piecewise optimizer;
+# generic over agents.
 add_library(onsac_agent_common STATIC src/replay_buffer.cpp src/action_scaler.cpp
-  src/serialize.cpp)
+  src/serialize.cpp src/piecewise_optimizer.cpp)
 add_library(onsac::agent_common ALIAS onsac_agent_common)
 target_include_directories(onsac_agent_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(onsac_agent_common PUBLIC onsac::common onsac::train

@@ -6,6 +6,11 @@
 //
 // Only raw pointers, sizes and fundamental types cross the boundary; the inline helpers below give
 // callers std::span convenience without putting library types into the vtable.
+//
+// Capability "elementwise" (in the plugin record): step() computes every element from that
+// element's parameter, gradient and state values, the step count and the hyperparameters alone,
+// and the state blob has the layout of plugins/optim/common/state_blob.hpp. A host may then use
+// several optimizers over consecutive pieces of a vector as one (agents::PiecewiseOptimizer).
 #pragma once
 
 #include <onsac/visibility.hpp>

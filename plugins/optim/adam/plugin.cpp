@@ -40,4 +40,4 @@ std::unique_ptr<onsac::Optimizer> make(const onsac::sdk::Request& r) {
 
 ONSAC_PLUGIN(onsac::Optimizer, "adam", "1.0.0",
              "Adam / AdamW (decoupled weight decay), optax semantics",
-             "bias_correction,eps_root,decoupled_weight_decay", kParams, make)
+             "bias_correction,eps_root,decoupled_weight_decay,elementwise", kParams, make)

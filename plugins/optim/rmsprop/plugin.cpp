@@ -41,4 +41,4 @@ std::unique_ptr<onsac::Optimizer> make(const onsac::sdk::Request& r) {
 
 ONSAC_PLUGIN(onsac::Optimizer, "rmsprop", "1.0.0",
              "RMSProp, optax semantics by default (eps inside the square root), PyTorch variant",
-             "eps_in_sqrt,momentum,nesterov,centered,initial_scale", kParams, make)
+             "eps_in_sqrt,momentum,nesterov,centered,initial_scale,elementwise", kParams, make)

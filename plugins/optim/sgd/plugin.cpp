@@ -32,4 +32,4 @@ std::unique_ptr<onsac::Optimizer> make(const onsac::sdk::Request& r) {
 
 ONSAC_PLUGIN(onsac::Optimizer, "sgd", "1.0.0",
              "SGD with optional (Nesterov) momentum, PyTorch semantics",
-             "momentum,nesterov,dampening", kParams, make)
+             "momentum,nesterov,dampening,elementwise", kParams, make)

@@ -61,6 +61,27 @@ void fill_normal(Rng& rng, nn::MatrixRef<float> m) noexcept {
       p[i + j * m.outerStride()] = static_cast<float>(rng.normal());
 }
 
+// sum_i x_i^2 in double: 32 running sums (lane j takes the elements i = j mod 32, in order), then
+// added in lane order; each float square is exact in double. A fixed order: the same bits on
+// every thread.
+double sum_of_squares(const float* x, std::size_t n) noexcept {
+  constexpr std::size_t L = 32;
+  double acc[L] = {};
+  std::size_t i = 0;
+  for (; i + L <= n; i += L)
+    for (std::size_t j = 0; j < L; ++j) {
+      const double v = x[i + j];
+      acc[j] += v * v;
+    }
+  for (std::size_t j = 0; i + j < n; ++j) {
+    const double v = x[i + j];
+    acc[j] += v * v;
+  }
+  double s = 0;
+  for (const double a : acc) s += a;
+  return s;
+}
+
 double norm(std::span<const float> g) noexcept {
   return static_cast<double>(
       Eigen::Map<const Eigen::VectorXf>(g.data(), static_cast<Eigen::Index>(g.size())).norm());
@@ -91,6 +112,11 @@ std::size_t OnsacAgent::actor_param_count(const OnsacConfig& c, std::size_t obs,
 std::size_t OnsacAgent::critic_param_count(const OnsacConfig& c, std::size_t obs, std::size_t act) {
   return static_cast<std::size_t>(nn::Mlp<float>::num_params(critic_spec(c, obs, act))) *
          static_cast<std::size_t>(c.critics);
+}
+
+std::vector<std::size_t> OnsacAgent::critic_pieces(const OnsacConfig& c, std::size_t obs,
+                                                   std::size_t act) {
+  return split_sizes(critic_param_count(c, obs, act), kCriticPieces);
 }
 
 OnsacAgent::OnsacAgent(const OnsacConfig& cfg, std::unique_ptr<env::Env> env, Optimizers opt,
@@ -126,6 +152,16 @@ OnsacAgent::OnsacAgent(const OnsacConfig& cfg, std::unique_ptr<env::Env> env, Op
   if (opt_.actor->size() != static_cast<std::size_t>(actor_->num_params()) ||
       opt_.critic->size() != critics_->params().size() || opt_.temperature->size() != 1)
     throw std::invalid_argument("ON-SAC: an optimizer was created for the wrong size");
+  const std::vector<std::size_t> pieces = critic_pieces(cfg, O_, A_);
+  grad_off_.assign(1, 0);
+  for (const std::size_t n : pieces) grad_off_.push_back(grad_off_.back() + n);
+  grad_sq_.assign(pieces.size(), 0.0);
+  if (auto* p = dynamic_cast<PiecewiseOptimizer*>(opt_.critic.get())) {
+    bool same = p->pieces() == pieces.size();
+    for (std::size_t i = 0; same && i < pieces.size(); ++i)
+      same = p->piece_offset(i) == grad_off_[i] && p->piece_size(i) == pieces[i];
+    if (same) critic_opt_pieces_ = p;
+  }
   Rng init_actor = Rng::derive(seed, "onsac.init.actor");
   Rng init_critic = Rng::derive(seed, "onsac.init.critic");
   actor_->init(init_actor);
@@ -344,10 +380,26 @@ void OnsacAgent::critic_update() {
   cs_.q_mean = q_sum / (static_cast<double>(K_) * B_);
 
   critics_->backward(dY_);
-  cs_.grad_norm = norm(critics_->grads());
-  opt_.critic->step(critics_->params(), critics_->grads());
+  critic_step();
   if (target_) target_->polyak_update(*critics_, static_cast<float>(cfg_.target_tau));
   ++critic_updates_total_;
+}
+
+// The gradient norm from per-piece sums of squares (in piece order: independent of the threads) and
+// the optimizer step, both piece by piece on the pool when the optimizer is piecewise (an
+// elementwise optimizer: the same bits as one step over the whole vector).
+void OnsacAgent::critic_step() {
+  float* p = critics_->params().data();
+  const float* g = critics_->grads().data();
+  nn::parallel_for(pool_.get(), static_cast<nn::Index>(grad_sq_.size()), [&](nn::Index t, int) {
+    const auto i = static_cast<std::size_t>(t);
+    grad_sq_[i] = sum_of_squares(g + grad_off_[i], grad_off_[i + 1] - grad_off_[i]);
+    if (critic_opt_pieces_) critic_opt_pieces_->step_piece(i, p, g);
+  });
+  double sq = 0;
+  for (const double s : grad_sq_) sq += s;
+  cs_.grad_norm = std::sqrt(sq);
+  if (!critic_opt_pieces_) opt_.critic->step(critics_->params(), critics_->grads());
 }
 
 // ------------------------------------------------------------------------------------------------

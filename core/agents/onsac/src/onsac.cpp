@@ -5,8 +5,10 @@
 #include <onsac/config/diagnostics.hpp>
 #include <onsac/train/plugins.hpp>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace onsac::agents {
 namespace {
@@ -61,8 +63,18 @@ std::unique_ptr<train::Algorithm> make_onsac(train::AlgorithmContext& ctx) {
   toml::table r_actor, r_critic, r_temp;
   opt.actor = train::make_optimizer(*ctx.plugins, actor_section,
                                     OnsacAgent::actor_param_count(cfg, O, A), &r_actor);
-  opt.critic = train::make_optimizer(*ctx.plugins, critic_section,
-                                     OnsacAgent::critic_param_count(cfg, O, A), &r_critic);
+  // An elementwise critic optimizer is made of pieces that the agent steps on its threads (the
+  // same bits and the same checkpoint as one optimizer over all critic parameters).
+  if (train::find_plugin(*ctx.plugins, ONSAC_PLUGIN_OPTIMIZER, critic_section)
+          .has_capability("elementwise")) {
+    std::vector<std::shared_ptr<Optimizer>> pieces;
+    for (const std::size_t n : OnsacAgent::critic_pieces(cfg, O, A))
+      pieces.push_back(train::make_optimizer(*ctx.plugins, critic_section, n, &r_critic));
+    opt.critic = std::make_shared<PiecewiseOptimizer>(std::move(pieces));
+  } else {
+    opt.critic = train::make_optimizer(*ctx.plugins, critic_section,
+                                       OnsacAgent::critic_param_count(cfg, O, A), &r_critic);
+  }
   opt.temperature = train::make_optimizer(*ctx.plugins, temp_section, 1, &r_temp);
 
   ctx.resolved.insert_or_assign("agent", config::to_table(cfg));

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <onsac/agents/common/action_scaler.hpp>
+#include <onsac/agents/common/piecewise_optimizer.hpp>
 #include <onsac/agents/common/replay_buffer.hpp>
 #include <onsac/agents/onsac/config.hpp>
 #include <onsac/agents/onsac/critics.hpp>
@@ -37,13 +38,21 @@ class OnsacAgent final : public train::Algorithm {
     std::shared_ptr<Optimizer> actor, critic, temperature;
   };
   // The optimizers must have been created for actor_param_count(), critic_param_count() and 1
-  // parameters. Throws std::invalid_argument for an environment the config cannot handle.
+  // parameters. A critic optimizer that is a PiecewiseOptimizer over critic_optimizer_pieces()
+  // (what make_onsac() builds for an "elementwise" plugin) is stepped piece by piece on the agent's
+  // threads. Throws std::invalid_argument for an environment the config cannot handle.
   OnsacAgent(const OnsacConfig& config, std::unique_ptr<env::Env> env, Optimizers optimizers,
              std::uint64_t seed);
   ~OnsacAgent() override;
 
   static std::size_t actor_param_count(const OnsacConfig& c, std::size_t obs, std::size_t act);
   static std::size_t critic_param_count(const OnsacConfig& c, std::size_t obs, std::size_t act);
+  // The consecutive pieces of the critic parameters (split_sizes() into kCriticPieces): the
+  // pieces of a piecewise critic optimizer and of the gradient norm's partial sums. They do not
+  // depend on the thread count.
+  static constexpr std::size_t kCriticPieces = 8;
+  static std::vector<std::size_t> critic_pieces(const OnsacConfig& c, std::size_t obs,
+                                                std::size_t act);
 
   // ---- train::Algorithm ----
   std::vector<std::string> metric_names() const override;
@@ -120,6 +129,9 @@ class OnsacAgent final : public train::Algorithm {
   class EvalPolicy;
   void check_observation(const std::vector<double>& obs) const;
   void check_parameters() const;
+  // The critic gradient norm (cs_.grad_norm) and the critic optimizer's step, piece by piece on
+  // the pool.
+  void critic_step();
 
   OnsacConfig cfg_;
   std::unique_ptr<env::Env> env_;
@@ -135,6 +147,9 @@ class OnsacAgent final : public train::Algorithm {
   std::unique_ptr<nn::ThreadPool> pool_;
   std::unique_ptr<nn::TanhGaussianPolicy<float>> actor_;
   std::unique_ptr<Critics> critics_, target_;
+  PiecewiseOptimizer* critic_opt_pieces_ = nullptr;  // opt_.critic, when split as grad_off_
+  std::vector<std::size_t> grad_off_;                // critic_pieces() as offsets, then the end
+  std::vector<double> grad_sq_;                      // per piece: the sum of the squared gradients
   ReplayBuffer replay_;
   float temp_x_ = 0;
 
