@@ -249,22 +249,35 @@ void row_times_transposed(Index n, Index k, const T* A, Index lda, const T* Bt, 
   if (rowsum) row_sums(Index(1), k, A, lda, rowsum, rowsum_acc);
 }
 
-void transpose8x8(const float* src, Index ld_src, float* dst, Index ld_dst) noexcept {
-  __m256 r[8], t[8];
-  for (int c = 0; c < 8; ++c) r[c] = _mm256_loadu_ps(src + c * ld_src);
-  for (int i = 0; i < 4; ++i) {
-    t[2 * i] = _mm256_unpacklo_ps(r[2 * i], r[2 * i + 1]);
-    t[2 * i + 1] = _mm256_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+// dst(c, i) = src(i, c) for a 16 x 16 block: 16 column loads, four shuffle stages (32-bit and
+// 64-bit interleaves within 128-bit lanes, then a 4 x 4 transpose of the lanes), 16 stores.
+void transpose16x16(const float* src, Index ld_src, float* dst, Index ld_dst) noexcept {
+  __m512 r[16], t[16];
+  for (int c = 0; c < 16; ++c) r[c] = _mm512_loadu_ps(src + c * ld_src);
+  // t[2i] lane k: c(2i)[4k], c(2i+1)[4k], c(2i)[4k+1], c(2i+1)[4k+1]; t[2i+1]: the same for 4k+2.
+  for (int i = 0; i < 8; ++i) {
+    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
   }
-  for (int i = 0; i < 2; ++i) {
-    r[4 * i + 0] = _mm256_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(1, 0, 1, 0));
-    r[4 * i + 1] = _mm256_shuffle_ps(t[4 * i + 0], t[4 * i + 2], _MM_SHUFFLE(3, 2, 3, 2));
-    r[4 * i + 2] = _mm256_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(1, 0, 1, 0));
-    r[4 * i + 3] = _mm256_shuffle_ps(t[4 * i + 1], t[4 * i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  // r[4g+e] lane k: element 4k+e of columns 4g..4g+3.
+  for (int g = 0; g < 4; ++g) {
+    const __m512d a = _mm512_castps_pd(t[4 * g]), b = _mm512_castps_pd(t[4 * g + 1]);
+    const __m512d c = _mm512_castps_pd(t[4 * g + 2]), d = _mm512_castps_pd(t[4 * g + 3]);
+    r[4 * g + 0] = _mm512_castpd_ps(_mm512_unpacklo_pd(a, c));
+    r[4 * g + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(a, c));
+    r[4 * g + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(b, d));
+    r[4 * g + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(b, d));
   }
-  for (int i = 0; i < 4; ++i) {
-    _mm256_storeu_ps(dst + i * ld_dst, _mm256_permute2f128_ps(r[i], r[i + 4], 0x20));
-    _mm256_storeu_ps(dst + (i + 4) * ld_dst, _mm256_permute2f128_ps(r[i], r[i + 4], 0x31));
+  // Row 4k+e of the result: lane k of r[e], r[4+e], r[8+e], r[12+e].
+  for (int e = 0; e < 4; ++e) {
+    const __m512 u0 = _mm512_shuffle_f32x4(r[e], r[4 + e], 0x44);
+    const __m512 u1 = _mm512_shuffle_f32x4(r[e], r[4 + e], 0xEE);
+    const __m512 u2 = _mm512_shuffle_f32x4(r[8 + e], r[12 + e], 0x44);
+    const __m512 u3 = _mm512_shuffle_f32x4(r[8 + e], r[12 + e], 0xEE);
+    _mm512_storeu_ps(dst + (0 + e) * ld_dst, _mm512_shuffle_f32x4(u0, u2, 0x88));
+    _mm512_storeu_ps(dst + (4 + e) * ld_dst, _mm512_shuffle_f32x4(u0, u2, 0xDD));
+    _mm512_storeu_ps(dst + (8 + e) * ld_dst, _mm512_shuffle_f32x4(u1, u3, 0x88));
+    _mm512_storeu_ps(dst + (12 + e) * ld_dst, _mm512_shuffle_f32x4(u1, u3, 0xDD));
   }
 }
 
@@ -334,9 +347,7 @@ void transpose(Index rows, Index cols, const T* src, Index ld_src, T* dst, Index
 #if ONSAC_NN_AVX512
       if constexpr (std::is_same_v<T, float>) {
         if (i1 - i0 == B && j1 - j0 == B) {
-          for (Index jj = j0; jj < j1; jj += 8)
-            for (Index ii = i0; ii < i1; ii += 8)
-              transpose8x8(src + ii + jj * ld_src, ld_src, dst + jj + ii * ld_dst, ld_dst);
+          transpose16x16(src + i0 + j0 * ld_src, ld_src, dst + j0 + i0 * ld_dst, ld_dst);
           continue;
         }
       }
