@@ -38,9 +38,10 @@ class OnsacAgent final : public train::Algorithm {
     std::shared_ptr<Optimizer> actor, critic, temperature;
   };
   // The optimizers must have been created for actor_param_count(), critic_param_count() and 1
-  // parameters. A critic optimizer that is a PiecewiseOptimizer over critic_optimizer_pieces()
-  // (what make_onsac() builds for an "elementwise" plugin) is stepped piece by piece on the agent's
-  // threads. Throws std::invalid_argument for an environment the config cannot handle.
+  // parameters. A critic optimizer that is a PiecewiseOptimizer over critic_pieces() (what
+  // make_onsac() builds for an "elementwise" plugin) is stepped piece by piece on the agent's
+  // threads; any other one with one step() call. Throws std::invalid_argument for an environment
+  // the config cannot handle.
   OnsacAgent(const OnsacConfig& config, std::unique_ptr<env::Env> env, Optimizers optimizers,
              std::uint64_t seed);
   ~OnsacAgent() override;
