@@ -1,10 +1,15 @@
 // `onsac bench critic` and `onsac bench actor`: the two steps that dominate ON-SAC's cost, timed
 // on the real agent (issue 4 §5), not on a model of it.
 //
-//   critic: one OnsacAgent::critic_update(): minibatch gather from the replay buffer, the
-//           next-action sample a' ~ pi(.|s'), one fused forward of the K-critic ensemble on
-//           [(s, a) | (s', a')], the self-bootstrapped targets, the backward pass, the gradient
-//           norm and the critic optimizer's step (the `adam` plugin).
+//   critic: OnsacAgent::critic_update() over one critic phase as iterate() runs it (by default
+//           the reference's N_u = 5000 updates on a full replay buffer of 1e5 transitions, the
+//           steady state of a run past its first 100k steps): minibatch gather from the replay
+//           buffer, the next-action sample a' ~ pi(.|s') (the actor's MLP runs once per replay
+//           slot per phase, agent.hpp, so the first updates of a phase cost more than the
+//           last), one fused forward of the K-critic ensemble on [(s, a) | (s', a')], the
+//           self-bootstrapped targets, the backward pass, the gradient norm and the critic
+//           optimizer's step (the `adam` plugin). The summary gives the median over blocks and
+//           the mean over the whole phase (what an iteration pays per update).
 //   actor:  one OnsacAgent::actor_update() on |D| states x M samples: actor forward, the
 //           reparameterised samples, the ensemble forward and backward to the actions, the pathwise
 //           backward through the actor and the actor optimizer's step (the temperature step too).
@@ -12,10 +17,11 @@
 // The agent is the one `onsac train` builds: the reference ON-SAC settings (K = 5, batch 256,
 // 2x256 tanh + LayerNorm, 10 samples per state), or a config file's [agent], with --set on top.
 // The replay buffer is filled first by the agent's own uniform warm-up on the task (no update
-// runs during the fill). Output: one JSON line per timed block, then a summary line with the
-// median. Times are wall-clock seconds of the calling thread (the pool's threads included).
+// runs during the fill). Output: one JSON line per timed block, then a summary line. Times are
+// wall-clock seconds of the calling thread (the pool's threads included).
 //
-//   onsac bench critic [--task Hopper-v5] [--threads N] [--updates 2000] [--blocks 10]
+//   onsac bench critic [--task Hopper-v5] [--threads N] [--updates 5000] [--blocks 10]
+//                      [--transitions N (default: the replay capacity)]
 //   onsac bench actor  [--task Hopper-v5] [--threads N] [--states 5000] [--repeat 5]
 //   ... [--config FILE] [--set key=value ...]
 #include "command.hpp"
@@ -52,10 +58,11 @@ struct BenchNnOptions {
   std::string task = "Hopper-v5";
   std::string config;  // optional: a config file with algorithm = "onsac"
   int threads = 1;
-  std::int64_t updates = 2000;  // critic: updates in all
-  int blocks = 10;              // critic: timed blocks (the median is over blocks)
-  std::int64_t states = 5000;   // actor: |D|
-  int repeat = 5;               // actor: timed steps
+  std::int64_t updates = 5000;   // critic: updates in all, from the start of a critic phase
+  int blocks = 10;               // critic: timed blocks (the median is over blocks)
+  std::int64_t transitions = 0;  // critic: replay transitions to fill (0: the capacity)
+  std::int64_t states = 5000;    // actor: |D|
+  int repeat = 5;                // actor: timed steps
   std::vector<std::string> sets;
 };
 
@@ -81,11 +88,12 @@ struct Bench {
   agents::OnsacAgent* agent = nullptr;
 };
 
-Bench make_bench(const BenchNnOptions& o, std::size_t min_transitions) {
+// The replay buffer holds min(transitions, capacity) transitions; 0 fills it to its capacity.
+Bench make_bench(const BenchNnOptions& o, std::size_t transitions) {
   std::vector<std::string> sets = o.sets;
   // Fill with the agent's uniform warm-up and never update while filling.
   sets.push_back("agent.threads=" + std::to_string(o.threads));
-  sets.push_back("agent.warmup_steps=" + std::to_string(min_transitions));
+  sets.push_back("agent.warmup_steps=1000000000000");
   sets.push_back("agent.update_after=1000000000000");
   config::Document doc =
       o.config.empty() ? config::Document::parse(
@@ -114,7 +122,9 @@ Bench make_bench(const BenchNnOptions& o, std::size_t min_transitions) {
                              "\"onsac\")");
   }
   std::vector<double> metrics(b.agent->metric_names().size());
-  while (b.agent->replay().size() < min_transitions) b.agent->iterate(metrics);
+  const std::size_t capacity = b.agent->replay().capacity();
+  const std::size_t fill = transitions == 0 ? capacity : std::min(transitions, capacity);
+  while (b.agent->replay().size() < fill) b.agent->iterate(metrics);
   return b;
 }
 
@@ -136,15 +146,19 @@ nlohmann::json head(const char* bench, const Bench& b, const BenchNnOptions& o) 
 }
 
 int run_critic(const BenchNnOptions& o) {
-  Bench b = make_bench(o, 10'000);
+  Bench b = make_bench(o, static_cast<std::size_t>(o.transitions));
   const auto& c = b.agent->config();
   const std::int64_t per_block = std::max<std::int64_t>(1, o.updates / o.blocks);
   for (int u = 0; u < 20; ++u) b.agent->critic_update();  // warm caches and the pool
+  b.agent->start_critic_phase();
+  const std::uint64_t columns0 = b.agent->next_head_forwards();
   std::vector<double> wall, cpu;
+  double wall_sum = 0;
   for (int k = 0; k < o.blocks; ++k) {
     const double c0 = timing::process_cpu_seconds();
     const auto t0 = Clock::now();
     for (std::int64_t u = 0; u < per_block; ++u) b.agent->critic_update();
+    wall_sum += seconds_since(t0);
     wall.push_back(seconds_since(t0) / static_cast<double>(per_block));
     cpu.push_back((timing::process_cpu_seconds() - c0) / static_cast<double>(per_block));
     nlohmann::json j = head("critic_block", b, o);
@@ -159,7 +173,12 @@ int run_critic(const BenchNnOptions& o) {
   s["critic_target"] = c.critic_target;
   s["optimizer"] = optimizer_plugin(b, "critic");
   s["updates"] = per_block * o.blocks;
+  s["replay_size"] = b.agent->replay().size();
   s["median_ms"] = 1e3 * median(wall);
+  s["phase_mean_ms"] = 1e3 * wall_sum / static_cast<double>(per_block * o.blocks);
+  // Columns of s' that went through the actor's MLP (the memoized next-action heads).
+  s["actor_columns_per_update"] = static_cast<double>(b.agent->next_head_forwards() - columns0) /
+                                  static_cast<double>(per_block * o.blocks);
   s["min_ms"] = 1e3 * *std::min_element(wall.begin(), wall.end());
   s["max_ms"] = 1e3 * *std::max_element(wall.begin(), wall.end());
   s["cpu_median_ms"] = 1e3 * median(cpu);
@@ -240,6 +259,9 @@ void register_bench_nn(CLI::App& bench, Action& action) {
   c->add_option("--updates", critic->updates, "critic updates timed in all")
       ->check(CLI::PositiveNumber);
   c->add_option("--blocks", critic->blocks, "timed blocks; the median is over blocks")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--transitions", critic->transitions,
+                "replay transitions filled before timing (default: the buffer's capacity)")
       ->check(CLI::PositiveNumber);
   c->callback([critic, &action] { action = [critic] { return guarded(run_critic, *critic); }; });
 

@@ -30,7 +30,9 @@ std::vector<nlohmann::json> json_lines(const std::string& out) {
 }
 
 TEST(BenchCommand, CriticPrintsBlocksAndAMedianOfThePaperSizes) {
-  const auto r = run_command(std::string(ONSAC_EXE) + " bench critic --updates 12 --blocks 3");
+  // Without --transitions the buffer is filled to its capacity (here made small).
+  const auto r = run_command(std::string(ONSAC_EXE) +
+                             " bench critic --updates 12 --blocks 3 --set agent.replay_size=3000");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto lines = json_lines(r.output);
   ASSERT_EQ(lines.size(), 4u) << r.output;
@@ -55,7 +57,28 @@ TEST(BenchCommand, CriticPrintsBlocksAndAMedianOfThePaperSizes) {
   const double med = s["median_ms"], lo = s["min_ms"], hi = s["max_ms"];
   EXPECT_LE(lo, med);
   EXPECT_LE(med, hi);
+  const double mean = s["phase_mean_ms"];
+  EXPECT_LE(lo, mean);
+  EXPECT_LE(mean, hi);
+  EXPECT_EQ(s["replay_size"], 3000);
+  // The phase starts with no memoized heads: the first update runs the actor on its 256 s'
+  // (fewer when slots repeat), later ones only on the slots not drawn yet.
+  const double cols = s["actor_columns_per_update"];
+  EXPECT_GT(cols, 0.0);
+  EXPECT_LT(cols, 256.0);
   EXPECT_TRUE(s["machine"].contains("hardware_threads"));
+}
+
+TEST(BenchCommand, CriticFillsTheRequestedTransitions) {
+  const auto r = run_command(std::string(ONSAC_EXE) +
+                             " bench critic --updates 2 --blocks 1 --transitions 1500");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto lines = json_lines(r.output);
+  ASSERT_EQ(lines.size(), 2u) << r.output;
+  // Whole iterations of the warm-up fill the buffer: at least the transitions asked for.
+  const auto n = lines[1]["replay_size"].get<std::size_t>();
+  EXPECT_GE(n, 1500u);
+  EXPECT_LT(n, 1500u + 5 * 1000u);
 }
 
 TEST(BenchCommand, ActorTimesTheFullBatchStepWithTheConfigsAgent) {

@@ -121,4 +121,50 @@ TEST(TanhGaussianPolicy, InitLayoutAndMeanAction) {
   EXPECT_LT(mu.cwiseAbs().maxCoeff(), 0.16f);
 }
 
+// head_input() on any subset of the states (in any order, with repeats) and sample_from_head() on
+// the gathered columns give the bits of sample() on all the states: each output column depends
+// on its own state only (the agent memoizes the heads on s' this way).
+TEST(TanhGaussianPolicy, SampleFromGatheredHeadsHasTheBitsOfSample) {
+  for (const bool ln : {false, true}) {
+    for (const bool state_dependent : {true, false}) {
+      onsac::Rng rng(5);
+      nn::PolicySpec spec;
+      spec.obs_dim = 11;
+      spec.action_dim = 3;
+      spec.hidden = {40, 37};  // not multiples of the vector width: masked tails in every column
+      spec.layer_norm = ln;
+      spec.state_dependent_std = state_dependent;
+      spec.output_gain = 0.5;
+      nn::TanhGaussianPolicy<float> pi(spec), other(spec);
+      pi.init(rng);
+      other.set_params(pi.params());
+      const Index S = 70;
+      const Matrix<float> obs = t::random_matrix<float>(11, S, rng),
+                          eps = t::random_matrix<float>(3, S, rng);
+      other.sample(obs, eps, 1);
+      const Matrix<float> a_ref = other.actions(), lp_ref = other.log_prob();
+      // The heads in three forwards of different widths (1, 33 and 36 columns), the states
+      // visited backwards, then gathered into one matrix in the original order.
+      const Index rows = pi.head().head_rows();
+      Matrix<float> heads(rows, S);
+      const Index widths[] = {1, 33, 36};
+      Index done = 0;
+      for (const Index w : widths) {
+        Matrix<float> part(11, w);
+        for (Index c = 0; c < w; ++c) part.col(c) = obs.col(S - 1 - (done + c));
+        const Matrix<float> h = pi.head_input(part);
+        for (Index c = 0; c < w; ++c) heads.col(S - 1 - (done + c)) = h.col(c);
+        done += w;
+      }
+      ASSERT_EQ(done, S);
+      pi.sample_from_head(heads, eps, 1);
+      for (Index j = 0; j < S; ++j) {
+        for (Index i = 0; i < 3; ++i)
+          ASSERT_EQ(pi.actions()(i, j), a_ref(i, j)) << "ln " << ln << " column " << j;
+        ASSERT_EQ(pi.log_prob()(0, j), lp_ref(0, j)) << "ln " << ln << " column " << j;
+      }
+    }
+  }
+}
+
 }  // namespace

@@ -193,6 +193,12 @@ OnsacAgent::OnsacAgent(const OnsacConfig& cfg, std::unique_ptr<env::Env> env, Op
   cs_.target.setZero(K_, B_);
   cs_.loss.assign(static_cast<std::size_t>(K_), 0.0);
   cs_.next_eps.setZero(A, B_ * G_);
+  const nn::Index head_rows = actor_->head().head_rows();
+  next_head_.setZero(head_rows, static_cast<nn::Index>(replay_.capacity()));
+  next_head_epoch_.assign(replay_.capacity(), 0);
+  head_batch_.setZero(head_rows, B_);
+  miss_obs_.setZero(O, B_ * G_);
+  miss_slots_.assign(static_cast<std::size_t>(G_ * B_), 0);
   dY_.setZero(K_, B_);
   reward_.assign(static_cast<std::size_t>(G_ * B_), 0.0f);
   mask_.assign(static_cast<std::size_t>(G_ * B_), 0.0f);
@@ -238,6 +244,7 @@ void OnsacAgent::check_observation(const std::vector<double>& obs) const {
 }
 
 OnsacAgent::Collected OnsacAgent::collect() {
+  forget_next_heads();  // the replay slots are overwritten
   Collected c;
   ab_.size = 0;
   double return_sum = 0;
@@ -310,6 +317,28 @@ void OnsacAgent::set_actor_batch(const nn::ConstMatrixRef<float>& obs,
 // first B. Q_i(s', a') is read from the same forward, so y_i bootstraps from critic i itself.
 // ------------------------------------------------------------------------------------------------
 
+void OnsacAgent::start_critic_phase() {
+  if (cfg_.reset_critic_optimizer) opt_.critic->reset();
+  forget_next_heads();
+}
+
+// pi's head (mu, raw log-std) on s' for the slots of this minibatch that are not memoized since
+// the last forget_next_heads(), in one forward of those columns only.
+void OnsacAgent::memoize_next_heads() {
+  nn::Index n = 0;
+  for (const std::uint32_t slot : cs_.slots) {
+    if (next_head_epoch_[slot] == head_epoch_) continue;
+    next_head_epoch_[slot] = head_epoch_;  // a slot drawn twice is computed once
+    std::copy_n(replay_.next_obs(slot), O_, miss_obs_.col(n).data());
+    miss_slots_[static_cast<std::size_t>(n++)] = slot;
+  }
+  next_head_forwards_ += static_cast<std::uint64_t>(n);
+  if (n == 0) return;
+  const auto h = actor_->head_input(miss_obs_.leftCols(n));
+  for (nn::Index c = 0; c < n; ++c)
+    next_head_.col(miss_slots_[static_cast<std::size_t>(c)]) = h.col(c);
+}
+
 void OnsacAgent::critic_update() {
   const auto O = static_cast<nn::Index>(O_), A = static_cast<nn::Index>(A_);
   const nn::Index B = B_;
@@ -318,6 +347,7 @@ void OnsacAgent::critic_update() {
   // Minibatch: group g (one per critic, or a single shared one) fills columns [2Bg, 2B(g+1)).
   replay_.sample(rng_minibatch_, cs_.slots);
   fill_normal(rng_next_, cs_.next_eps);
+  memoize_next_heads();
   for (int g = 0; g < G_; ++g) {
     auto X = cs_.input.middleCols(2 * B * g, 2 * B);
     for (nn::Index j = 0; j < B; ++j) {
@@ -328,9 +358,11 @@ void OnsacAgent::critic_update() {
       std::copy_n(replay_.next_obs(slot), O_, X.col(B + j).data());
       reward_[k] = replay_.reward(slot);
       mask_[k] = replay_.mask(slot);
+      head_batch_.col(j) = next_head_.col(slot);
     }
-    // a' ~ pi(.|s'), written under s' in the input.
-    actor_->sample(X.block(0, B, O, B), cs_.next_eps.middleCols(B * g, B), 1);
+    // a' ~ pi(.|s'), written under s' in the input: the bits of actor_->sample() on the s'
+    // columns, from the memoized heads.
+    actor_->sample_from_head(head_batch_, cs_.next_eps.middleCols(B * g, B), 1);
     X.block(O, B, A, B) = actor_->actions();
     const auto lp = actor_->log_prob();
     for (nn::Index j = 0; j < B; ++j)
@@ -461,6 +493,7 @@ void OnsacAgent::actor_update() {
   actor_->backward(d_action_.leftCols(N), d_log_prob_.leftCols(N), nn::GradMode::overwrite);
   ab_.grad_norm = norm(actor_->grads());
   opt_.actor->step(actor_->params(), actor_->grads());
+  forget_next_heads();
 
   // Temperature.
   ab_.alpha_loss = alpha * (entropy - target_entropy_);
@@ -510,7 +543,7 @@ void OnsacAgent::iterate(std::vector<double>& m) {
   if (learn) {
     updates = critic_updates_for(c.steps);
     t0 = Clock::now();
-    if (cfg_.reset_critic_optimizer) opt_.critic->reset();
+    start_critic_phase();
     for (int u = 0; u < updates; ++u) {
       critic_update();
       for (int k = 0; k < K_; ++k)
@@ -640,6 +673,7 @@ void OnsacAgent::load(const train::Checkpoint& c) {
   std::array<std::uint64_t, 4> counters{};
   c.get_array<std::uint64_t>("onsac/counters", counters);
   c.get_array<float>("onsac/actor", actor_->params());
+  forget_next_heads();
   c.get_array<float>("onsac/critics", critics_->params());
   if (target_) c.get_array<float>("onsac/target_critics", target_->params());
   temp_x_ = c.get_value<float>("onsac/temperature");

@@ -177,6 +177,66 @@ TEST_P(CriticStepTest, MatchesIndependentComputation) {
   }
 }
 
+// a' and log pi(a'|s') of every critic step are the bits of a fresh actor forward on the
+// minibatch's s' (actor_->sample()), although the agent memoizes the actor's head per replay slot:
+// within a phase (slots drawn again), after an actor step, after a change of the actor's
+// parameters through actor(), after a collect() that overwrites slots, with shared and with
+// independent minibatches, on 1 and 2 threads.
+class NextActionMemoTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(NextActionMemoTest, SameBitsAsAFreshActorForward) {
+  // A buffer of 3 short episodes' worth of slots and batch 16: slots repeat within a few updates;
+  // a 20-slot replay buffer wraps around within every collect().
+  auto a =
+      make_agent(small_config("batch_size = 16\nreplay_size = 20\n" + GetParam()), "Hopper-v5");
+  const auto& ca = *a;
+  nn::TanhGaussianPolicy<float> fresh(ca.actor().spec());
+  const auto O = static_cast<nn::Index>(a->env().observation_size());
+  const auto A = static_cast<nn::Index>(a->env().action_size());
+  const int B = ca.config().batch_size;
+  const int G = ca.config().independent_minibatches ? ca.config().critics : 1;
+  auto check_updates = [&](int n, const char* when) {
+    fresh.set_params(ca.actor().params());
+    for (int u = 0; u < n; ++u) {
+      a->critic_update();
+      const auto& cs = a->last_critic_step();
+      for (int g = 0; g < G; ++g) {
+        const auto next_obs = cs.input.block(0, 2 * B * g + B, O, B);
+        fresh.sample(next_obs, cs.next_eps.middleCols(B * g, B), 1);
+        for (int j = 0; j < B; ++j) {
+          for (nn::Index i = 0; i < A; ++i)
+            ASSERT_EQ(cs.input(O + i, 2 * B * g + B + j), fresh.actions()(i, j))
+                << when << ", update " << u << ", group " << g << ", column " << j;
+          ASSERT_EQ(cs.next_log_prob[static_cast<std::size_t>(g * B + j)], fresh.log_prob()(0, j))
+              << when << ", update " << u << ", group " << g << ", column " << j;
+        }
+      }
+    }
+  };
+  a->collect();
+  a->collect();
+  a->start_critic_phase();
+  const std::uint64_t f0 = ca.next_head_forwards();
+  check_updates(30, "first phase");
+  // 30 updates of G x 16 draws from 20 slots: each slot went through the actor once.
+  EXPECT_LE(ca.next_head_forwards() - f0, ca.replay().size());
+  EXPECT_GT(ca.next_head_forwards() - f0, 0u);
+  a->actor_update();
+  check_updates(5, "after an actor step");
+  a->actor().params()[3] += 0.25f;
+  check_updates(5, "after a change through actor()");
+  a->collect();
+  check_updates(5, "after a collect()");
+}
+
+INSTANTIATE_TEST_SUITE_P(Minibatches, NextActionMemoTest,
+                         ::testing::Values("", "independent_minibatches = true\n", "threads = 2\n"),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           return i.index == 0   ? "shared"
+                                  : i.index == 1 ? "independent"
+                                                 : "two_threads";
+                         });
+
 INSTANTIATE_TEST_SUITE_P(
     Modes, CriticStepTest,
     ::testing::Values(

@@ -99,13 +99,26 @@ class TanhGaussianPolicy {
 
   // Samples `repeats` actions per state with the caller's standard normals eps (A x S*repeats).
   void sample(const ConstMatrixRef<T>& obs, const ConstMatrixRef<T>& eps, Index repeats = 1) {
-    const Index S = obs.cols(), N = S * repeats;
+    sample_from_head(net_.forward(obs), eps, repeats);
+  }
+  // The two halves of sample(), for callers that reuse the MLP's output: head_input(obs) is the
+  // MLP's output on obs (head rows x S; a view valid until the next forward) computed without
+  // keeping activations, so no backward may follow it; sample_from_head(head, eps, repeats) is
+  // sample() on head inputs computed earlier with the same parameters. Every column of the
+  // output depends on its own state only (never on the other columns or their number), so
+  // head_input() on any subset of the states followed by sample_from_head() on the gathered
+  // columns gives the bits of sample() on all of them. A backward() after sample_from_head() is
+  // undefined.
+  ConstMatrixMap<T> head_input(const ConstMatrixRef<T>& obs) { return net_.forward(obs, 0); }
+  void sample_from_head(const ConstMatrixRef<T>& head, const ConstMatrixRef<T>& eps,
+                        Index repeats = 1) {
+    const Index S = head.cols(), N = S * repeats;
     grow(S, N);
-    const auto h = net_.forward(obs);
     n_ = N;
-    head_.sample(h, eps, repeats, actions_.leftCols(N), logp_.leftCols(N),
+    head_.sample(head, eps, repeats, actions_.leftCols(N), logp_.leftCols(N),
                  spec_.state_dependent_std ? nullptr : log_std().data());
   }
+
   ConstMatrixMap<T> actions() const noexcept {
     return {actions_.data(), spec_.action_dim, n_, Eigen::OuterStride<>(spec_.action_dim)};
   }

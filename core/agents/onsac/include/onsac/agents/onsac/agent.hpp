@@ -72,8 +72,19 @@ class OnsacAgent final : public train::Algorithm {
   };
   // N_e complete episodes: every step into the replay buffer and into D.
   Collected collect();
-  // One critic gradient step (minibatch, next actions, targets, loss, optimizer step).
+  // What iterate() does before its N_u critic updates: the critic optimizer's reset (when
+  // configured) and forget_next_heads().
+  void start_critic_phase();
+  // One critic gradient step (minibatch, next actions, targets, loss, optimizer step). The
+  // actor does not change between two actor steps, so its head (mu, raw log-std) on s' is
+  // memoized per replay slot: a slot's s' goes through the actor's MLP once after each
+  // collect(), actor_update(), load() or non-const access to the actor or the replay buffer
+  // (forget_next_heads()), and a' is sampled from the memoized head with fresh noise each time.
+  // The results are the bits of running the actor on every minibatch (tested).
   void critic_update();
+  // The columns the actor's MLP computed for the memoized heads so far (a counter for the
+  // benchmark; not part of the checkpoint).
+  std::uint64_t next_head_forwards() const noexcept { return next_head_forwards_; }
   // The actor step on D, then the temperature step (same samples, pre-update actor).
   void actor_update();
 
@@ -109,9 +120,19 @@ class OnsacAgent final : public train::Algorithm {
   // ---- state ----
   const OnsacConfig& config() const noexcept { return cfg_; }
   env::Env& env() noexcept { return *env_; }
+  // The non-const accessors forget the memoized heads of pi on s' (see critic_update()): a
+  // caller may change the replay buffer or the actor through them (but not through a reference
+  // kept past the next critic_update()).
   const ReplayBuffer& replay() const noexcept { return replay_; }
-  ReplayBuffer& replay() noexcept { return replay_; }
-  nn::TanhGaussianPolicy<float>& actor() noexcept { return *actor_; }
+  ReplayBuffer& replay() noexcept {
+    forget_next_heads();
+    return replay_;
+  }
+  const nn::TanhGaussianPolicy<float>& actor() const noexcept { return *actor_; }
+  nn::TanhGaussianPolicy<float>& actor() noexcept {
+    forget_next_heads();
+    return *actor_;
+  }
   Critics& critics() noexcept { return *critics_; }
   Critics* target_critics() noexcept { return target_.get(); }
   const Optimizers& optimizers() const noexcept { return opt_; }
@@ -133,6 +154,8 @@ class OnsacAgent final : public train::Algorithm {
   // The critic gradient norm (cs_.grad_norm) and the critic optimizer's step, piece by piece on
   // the pool.
   void critic_step();
+  void memoize_next_heads();
+  void forget_next_heads() noexcept { ++head_epoch_; }
 
   OnsacConfig cfg_;
   std::unique_ptr<env::Env> env_;
@@ -166,6 +189,12 @@ class OnsacAgent final : public train::Algorithm {
   nn::Matrix<float> dY_;
   std::vector<float> reward_, mask_;
   ActorBatch ab_;
+  // pi's head on s' per replay slot (head rows x capacity), valid where next_head_epoch_[slot] ==
+  // head_epoch_; the s' and slots of the columns still to compute.
+  nn::Matrix<float> next_head_, head_batch_, miss_obs_;
+  std::vector<std::uint64_t> next_head_epoch_;
+  std::uint64_t head_epoch_ = 1, next_head_forwards_ = 0;
+  std::vector<std::uint32_t> miss_slots_;
   nn::Matrix<float> xa_, dxa_, dya_, d_action_, d_log_prob_;
   nn::Index actor_chunk_ = 512;
   // Sums over the current critic phase (metrics).
