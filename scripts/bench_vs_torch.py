@@ -2,8 +2,10 @@
 """ON-SAC's critic-ensemble training step: onsac against PyTorch 1.13 (CPU), side by side.
 
 For each thread count, alternates `onsac bench critic --task Hopper-v5 --threads N` (the real
-agent's critic_update: replay gather, a' sample, fused ensemble forward, targets, backward,
-gradient norm, Adam) with core/nn/bench/torch_critic_step.py --full --threads N (the same step in
+agent's critic_update over one critic phase on a full 100k-transition replay buffer: replay
+gather, a' sample (onsac runs the actor's MLP once per replay slot per phase and samples from the
+memoized heads; PyTorch runs the actor on every minibatch), fused ensemble forward, targets,
+backward, gradient norm, Adam; onsac's figure is the mean over the phase) with core/nn/bench/torch_critic_step.py --full --threads N (the same step in
 PyTorch: replay gather, batched-ensemble forward/backward, gradient norm, torch.optim.Adam), the
 same number of rounds each, and prints one JSON line per measurement and a summary per thread
 count with the medians and the speed-up. Both get the same threads: onsac's kernel pool, and
@@ -42,7 +44,9 @@ def main():
     ap.add_argument("--onsac", default=str(ROOT / "build" / "bin" / "onsac"))
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--updates", type=int, default=2000, help="onsac critic updates per round")
+    ap.add_argument("--updates", type=int, default=5000,
+                    help="onsac critic updates per round, from the start of a phase (5000: the "
+                         "reference's whole phase)")
     ap.add_argument("--steps", type=int, default=200, help="PyTorch steps per round")
     args = ap.parse_args()
     try:
@@ -61,7 +65,7 @@ def main():
                      "--updates", str(args.updates)])
             o["round"] = r
             print(json.dumps(o), flush=True)
-            ours.append(o["median_ms"])
+            ours.append(o.get("phase_mean_ms", o["median_ms"]))
             t = run([sys.executable, str(torch_script), "--task", "hopper", "--full",
                      "--threads", str(n), "--steps", str(args.steps)], env=torch_env)
             t["round"] = r

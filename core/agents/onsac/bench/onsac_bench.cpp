@@ -100,7 +100,9 @@ int main(int argc, char** argv) {
       "\"us_per_step\":%.2f}\n",
       task.c_str(), threads, static_cast<unsigned long long>(a->env_steps()), us_step);
 
-  // Critic updates.
+  // Critic updates, from the start of a critic phase (no memoized next-action heads; see
+  // `onsac bench critic` for a whole phase on a full replay buffer).
+  a->start_critic_phase();
   std::vector<double> per, cpu;
   for (int b = 0; b < blocks; ++b) {
     const auto t0 = Clock::now();
