@@ -231,15 +231,6 @@ int run_actor(const BenchNnOptions& o) {
   return kSuccess;
 }
 
-int guarded(int (*run)(const BenchNnOptions&), const BenchNnOptions& o) {
-  try {
-    return run(o);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return kUsageError;
-  }
-}
-
 void common_options(CLI::App* sub, BenchNnOptions& o) {
   sub->add_option("--task", o.task, "task id (ignored with --config)");
   sub->add_option("--config", o.config, "an ON-SAC config whose [env] and [agent] are used")
@@ -263,7 +254,7 @@ void register_bench_nn(CLI::App& bench, Action& action) {
   c->add_option("--transitions", critic->transitions,
                 "replay transitions filled before timing (default: the buffer's capacity)")
       ->check(CLI::PositiveNumber);
-  c->callback([critic, &action] { action = [critic] { return guarded(run_critic, *critic); }; });
+  c->callback([critic, &action] { action = [critic] { return run_critic(*critic); }; });
 
   auto actor = std::make_shared<BenchNnOptions>();
   CLI::App* a = bench.add_subcommand(
@@ -272,7 +263,7 @@ void register_bench_nn(CLI::App& bench, Action& action) {
   a->add_option("--states", actor->states, "states in the actor's batch |D|")
       ->check(CLI::PositiveNumber);
   a->add_option("--repeat", actor->repeat, "timed actor steps")->check(CLI::PositiveNumber);
-  a->callback([actor, &action] { action = [actor] { return guarded(run_actor, *actor); }; });
+  a->callback([actor, &action] { action = [actor] { return run_actor(*actor); }; });
 }
 
 }  // namespace onsac::cli

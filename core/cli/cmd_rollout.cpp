@@ -148,10 +148,7 @@ int run_rollout(const RolloutOptions& o) {
     const auto dirs = root.plugins.directories(doc.base_directory());
     host::PluginRegistry registry(host::search_path(dirs));
     environment = env::make_env(env_config, registry, seed);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return kUsageError;
-  } catch (const host::PluginError& e) {
+  } catch (const host::PluginError& e) {  // a ConfigError propagates to main()
     std::fprintf(stderr, "onsac rollout: %s\n", e.what());
     return kUsageError;
   } catch (const env::BindError& e) {

@@ -166,13 +166,7 @@ int submit_slurm(const sweep::Sweep& s, bool dry_run, bool no_submit) {
 }
 
 int run_sweep(const SweepOptions& o) {
-  sweep::Sweep s;
-  try {
-    s = sweep::load(o.file, o.out);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return kUsageError;
-  }
+  const sweep::Sweep s = sweep::load(o.file, o.out);  // a ConfigError: main() reports it
   if (o.launcher != "local" && o.launcher != "slurm") {
     std::fprintf(stderr, "onsac sweep: --launcher must be local or slurm, not '%s'\n",
                  o.launcher.c_str());

@@ -55,13 +55,9 @@ int run_train(const TrainOptions& o) {
   if (o.seed) overrides.push_back("run.seed=" + std::to_string(*o.seed));
   if (!o.out.empty()) overrides.push_back("run.out=" + toml_string(o.out));
 
-  std::unique_ptr<Job> job;
-  try {
-    job = prepare_job(config_file, overrides, resume ? fs::path(o.resume) : fs::path());
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return kUsageError;
-  }
+  // A ConfigError (file, line, key, fix) propagates to main(), which exits with 2.
+  const std::unique_ptr<Job> job =
+      prepare_job(config_file, overrides, resume ? fs::path(o.resume) : fs::path());
   if (!resume) {
     if (fs::exists(job->run_dir / train::Trainer::kCheckpointFile) && !o.force) {
       std::fprintf(stderr,

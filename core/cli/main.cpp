@@ -2,6 +2,8 @@
 // see command.hpp for the contract and the exit codes.
 #include "command.hpp"
 
+#include <onsac/config/diagnostics.hpp>
+
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -42,6 +44,10 @@ int main(int argc, char** argv) {
   if (!action) return onsac::cli::kUsageError;
   try {
     return action();
+  } catch (const onsac::config::ConfigError& e) {
+    // A configuration error of any subcommand: the file, line, key and fix, as the message says.
+    std::fprintf(stderr, "%s\n", e.what());
+    return onsac::cli::kUsageError;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "onsac: error: %s\n", e.what());
     return onsac::cli::kRunFailure;
