@@ -48,10 +48,38 @@
 
 #include <onsac/visibility.hpp>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string_view>
 
 namespace onsac {
+
+// The optional quantities of the list above in one order. An engine plugin may use these
+// positions as its quantity ids (the built-in ones do, through id_of()); callers only ever use
+// the id that Physics::quantity() returns.
+namespace quantities {
+enum Id : std::int32_t {
+  kCfrcExt = 0,
+  kCinert,
+  kCvel,
+  kSubtreeCom,
+  kQfrcActuator,
+  kQfrcConstraint,
+  kTenLength,
+  kTenVelocity,
+  kCount
+};
+inline constexpr std::array<std::string_view, kCount> kNames = {
+    "cfrc_ext",      "cinert",          "cvel",       "subtree_com",
+    "qfrc_actuator", "qfrc_constraint", "ten_length", "ten_velocity"};
+// The position of `name` in kNames, or -1 for a name not in the list.
+constexpr std::int32_t id_of(std::string_view name) noexcept {
+  for (std::size_t i = 0; i < kNames.size(); ++i)
+    if (kNames[i] == name) return static_cast<std::int32_t>(i);
+  return -1;
+}
+}  // namespace quantities
 
 enum class JointType : std::int32_t { kFree = 0, kBall = 1, kSlide = 2, kHinge = 3 };
 

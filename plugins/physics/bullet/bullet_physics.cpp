@@ -9,20 +9,8 @@
 namespace onsac::bullet {
 namespace {
 
-enum Quantity : std::int32_t {
-  kSubtreeCom = 0,
-  kQfrcActuator,
-  kCfrcExt,
-  kCinert,
-  kCvel,
-  kTenLength,
-  kTenVelocity,
-  kQfrcConstraint,
-  kQuantityCount
-};
-constexpr std::array<std::string_view, kQuantityCount> kQuantityNames = {
-    "subtree_com", "qfrc_actuator", "cfrc_ext",     "cinert",
-    "cvel",        "ten_length",    "ten_velocity", "qfrc_constraint"};
+// The optional quantities: the SDK's order and names are this plugin's ids.
+using enum quantities::Id;
 
 template <class Vec>
 const char* name_of(const Vec& items, std::int32_t i) {
@@ -180,9 +168,7 @@ void BulletPhysics::site_position(std::int32_t site, double* out3) const noexcep
 
 std::int32_t BulletPhysics::quantity(const char* name) noexcept {
   if (!name) return -1;
-  const auto it = std::find(kQuantityNames.begin(), kQuantityNames.end(), std::string_view(name));
-  if (it == kQuantityNames.end()) return -1;
-  return static_cast<std::int32_t>(it - kQuantityNames.begin());
+  return quantities::id_of(name);
 }
 
 std::size_t BulletPhysics::quantity_size(std::int32_t id) const noexcept {

@@ -13,21 +13,8 @@
 namespace onsac::mujoco {
 namespace {
 
-// The optional quantities, in id order.
-enum Quantity : std::int32_t {
-  kCfrcExt = 0,
-  kCinert,
-  kCvel,
-  kSubtreeCom,
-  kQfrcActuator,
-  kQfrcConstraint,
-  kTenLength,
-  kTenVelocity,
-  kQuantityCount
-};
-constexpr std::array<std::string_view, kQuantityCount> kQuantityNames = {
-    "cfrc_ext",      "cinert",          "cvel",       "subtree_com",
-    "qfrc_actuator", "qfrc_constraint", "ten_length", "ten_velocity"};
+// The optional quantities: the SDK's order and names are this plugin's ids.
+using enum quantities::Id;
 
 int instability_warnings(const mjData* d) {
   return d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
@@ -250,9 +237,8 @@ void MujocoPhysics::site_position(std::int32_t site, double* out3) const noexcep
 
 std::int32_t MujocoPhysics::quantity(const char* name) noexcept {
   if (!name) return -1;
-  const auto it = std::find(kQuantityNames.begin(), kQuantityNames.end(), std::string_view(name));
-  if (it == kQuantityNames.end()) return -1;
-  const auto id = static_cast<std::int32_t>(it - kQuantityNames.begin());
+  const std::int32_t id = quantities::id_of(name);
+  if (id < 0) return -1;
   if (id == kCfrcExt) post_constraint_ = true;
   return id;
 }

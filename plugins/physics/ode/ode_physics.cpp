@@ -21,20 +21,8 @@ static_assert(sizeof(dReal) == sizeof(double),
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-enum Quantity : std::int32_t {
-  kCfrcExt = 0,
-  kCinert,
-  kCvel,
-  kSubtreeCom,
-  kQfrcActuator,
-  kQfrcConstraint,
-  kTenLength,
-  kTenVelocity,
-  kQuantityCount
-};
-constexpr std::array<std::string_view, kQuantityCount> kQuantityNames = {
-    "cfrc_ext",      "cinert",          "cvel",       "subtree_com",
-    "qfrc_actuator", "qfrc_constraint", "ten_length", "ten_velocity"};
+// The optional quantities: the SDK's order and names are this plugin's ids.
+using enum quantities::Id;
 
 // ODE reports LCP trouble through its message handler; the state check in step() decides.
 void quiet_message(int, const char*, va_list) {}
@@ -48,7 +36,6 @@ void ensure_thread_data() {
 }
 
 V3 v3(const dReal* p) { return {p[0], p[1], p[2]}; }
-
 
 double clamp_ctrl(const mjcf::Actuator& a, double u) {
   if (!std::isfinite(u)) return u;
@@ -1307,9 +1294,8 @@ void OdePhysics::initial_qpos(double* out) const noexcept {
 
 std::int32_t OdePhysics::quantity(const char* name) noexcept {
   if (!name) return -1;
-  const auto it = std::find(kQuantityNames.begin(), kQuantityNames.end(), std::string_view(name));
-  if (it == kQuantityNames.end()) return -1;
-  const auto id = static_cast<std::int32_t>(it - kQuantityNames.begin());
+  const std::int32_t id = quantities::id_of(name);
+  if (id < 0) return -1;
   if (id == kCfrcExt) want_cfrc_ = true;
   if (id == kQfrcConstraint) want_qfrc_constraint_ = true;
   return id;
