@@ -306,21 +306,35 @@ TEST_F(SweepCommand, SigtermIsForwardedAndBothRunsResume) {
     EXPECT_TRUE(fs::exists(run(name) / "summary.json")) << name;
 }
 
-// A real Slurm: tests/sweep/slurm_cluster.sh starts munged, slurmctld and slurmd for one node on
-// localhost (or says why it cannot, and the test is skipped), the sweep is submitted as a job
-// array, every run must finish, and a second submission finds nothing to do.
-TEST_F(SweepCommand, SlurmJobArrayRunsEveryRun) {
-  const std::string script = ONSAC_SLURM_SCRIPT;
-  const fs::path cluster = dir_ / "cluster";
-  const auto up = run_command("bash " + quoted(script) + " start " + quoted(cluster.string()));
-  if (up.exit_code == 77) GTEST_SKIP() << "Slurm cannot be started here: " << up.output;
-  ASSERT_EQ(up.exit_code, 0) << up.output;
-  struct Down {
-    std::string cmd;
-    ~Down() { (void)run_command(cmd); }
-  } down{"bash " + quoted(script) + " stop " + quoted(cluster.string())};
-  setenv("SLURM_CONF", (cluster / "slurm.conf").c_str(), 1);
+// A real Slurm for one test: tests/sweep/slurm_cluster.sh starts munged, slurmctld and slurmd for
+// one node on localhost in dir_/cluster (or says why it cannot, and the test is skipped), and
+// stops them after the test.
+class SlurmSweep : public SweepCommand {
+ protected:
+  void SetUp() override {
+    SweepCommand::SetUp();
+    cluster_ = dir_ / "cluster";
+    const auto up = run_command("bash " + quoted(kScript) + " start " + quoted(cluster_.string()));
+    if (up.exit_code == 77) GTEST_SKIP() << "Slurm cannot be started here: " << up.output;
+    ASSERT_EQ(up.exit_code, 0) << up.output;
+    started_ = true;
+    setenv("SLURM_CONF", (cluster_ / "slurm.conf").c_str(), 1);
+  }
+  void TearDown() override {
+    if (started_)
+      (void)run_command("bash " + quoted(kScript) + " stop " + quoted(cluster_.string()));
+    SweepCommand::TearDown();
+  }
 
+  const std::string kScript = ONSAC_SLURM_SCRIPT;
+  fs::path cluster_;
+  bool started_ = false;
+};
+
+// The sweep is submitted as a job array, every run must finish, and a second submission finds
+// nothing to do.
+TEST_F(SlurmSweep, JobArrayRunsEveryRun) {
+  const fs::path& cluster = cluster_;
   std::ofstream(dir_ / "sweep.toml")
       << "[sweep]\nname = \"slurm\"\nout = \"" << (dir_ / "out").string()
       << "\"\nseeds = [0, 1]\n[[variant]]\nname = \"random\"\n"
@@ -363,17 +377,8 @@ TEST_F(SweepCommand, SlurmJobArrayRunsEveryRun) {
 // A requeued array task (scontrol requeue: Slurm signals the running task, which checkpoints, and
 // starts it again later) resumes its run from the checkpoint, and the run ends exactly as an
 // uninterrupted run of its seed.
-TEST_F(SweepCommand, SlurmRequeuedTaskResumesItsCheckpoint) {
-  const std::string script = ONSAC_SLURM_SCRIPT;
-  const fs::path cluster = dir_ / "cluster";
-  const auto up = run_command("bash " + quoted(script) + " start " + quoted(cluster.string()));
-  if (up.exit_code == 77) GTEST_SKIP() << "Slurm cannot be started here: " << up.output;
-  ASSERT_EQ(up.exit_code, 0) << up.output;
-  struct Down {
-    std::string cmd;
-    ~Down() { (void)run_command(cmd); }
-  } down{"bash " + quoted(script) + " stop " + quoted(cluster.string())};
-  setenv("SLURM_CONF", (cluster / "slurm.conf").c_str(), 1);
+TEST_F(SlurmSweep, RequeuedTaskResumesItsCheckpoint) {
+  const fs::path& cluster = cluster_;
 
   // 96 iterations of 1024 steps, a checkpoint after each: long enough to be requeued part way
   // (about 1.4 s on a fast idle machine after the first checkpoint, against tens of ms for the
