@@ -6,6 +6,8 @@
 #include "run_command.hpp"
 #include "run_support.hpp"
 
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -25,11 +27,7 @@ namespace fs = std::filesystem;
 const std::string kOnsac = ONSAC_EXE;
 
 fs::path scratch(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("onsac_robustness_cli_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return onsac::test::scratch_dir("onsac_robustness_cli", name);
 }
 
 // PPO on InvertedPendulum-v5 with MuJoCo, two rollouts of 2048 steps.

@@ -6,6 +6,8 @@
 
 #include <onsac/train/checkpoint.hpp>
 
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -27,11 +29,7 @@ namespace fs = std::filesystem;
 const std::string kOnsac = ONSAC_EXE;
 
 fs::path scratch(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("onsac_train_cli_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return onsac::test::scratch_dir("onsac_train_cli", name);
 }
 
 fs::path write_config(const fs::path& dir, const std::string& text) {

@@ -4,6 +4,8 @@
 #include "mujoco_physics.hpp"
 #include "test_models.hpp"
 
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 #include <onsac/config/diagnostics.hpp>
 #include <onsac/config/document.hpp>
@@ -46,7 +48,7 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 }
 
 fs::path write_model(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("onsac_perturbation_" + name + ".xml");
+  const fs::path p = onsac::test::scratch_root("onsac_perturbation") / (name + ".xml");
   std::ofstream(p) << text;
   return p;
 }

@@ -1,5 +1,7 @@
 #include <onsac/train/checkpoint.hpp>
 
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -14,9 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("onsac_ckpt_test_" + std::to_string(getpid()));
-  fs::create_directories(d);
-  return d / name;
+  return onsac::test::scratch_root("onsac_ckpt_test") / name;
 }
 
 TEST(Checkpoint, RoundTripsSectionsBitExactly) {

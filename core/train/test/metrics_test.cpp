@@ -1,5 +1,7 @@
 #include <onsac/train/metrics.hpp>
 
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -15,11 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("onsac_metrics_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return onsac::test::scratch_dir("onsac_metrics_test", name);
 }
 
 std::string slurp(const fs::path& f) {

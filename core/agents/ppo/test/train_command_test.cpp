@@ -6,6 +6,8 @@
 
 #include <onsac/train/checkpoint.hpp>
 
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -28,11 +30,7 @@ namespace fs = std::filesystem;
 const std::string kOnsac = ONSAC_EXE;
 
 fs::path scratch(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("onsac_ppo_cli_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return onsac::test::scratch_dir("onsac_ppo_cli", name);
 }
 
 const char* kJob = R"(algorithm = "ppo"

@@ -3,6 +3,8 @@
 // lookups, the version check and load errors.
 #include "mujoco_physics.hpp"
 
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
@@ -31,7 +33,7 @@ TEST(MujocoPhysics, VersionCheck) {
 }
 
 TEST(MujocoPhysics, LoadErrorsCarryMujocosMessageAndTheFile) {
-  const fs::path bad = fs::temp_directory_path() / "onsac_bad_model.xml";
+  const fs::path bad = onsac::test::scratch_root("onsac_bad_model") / "bad.xml";
   std::ofstream(bad) << "<mujoco><worldbody><body><geom type=\"sphere\" size=\"x\"/></body>"
                         "</worldbody></mujoco>\n";
   char err[1000] = "";

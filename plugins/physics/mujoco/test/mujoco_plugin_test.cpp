@@ -2,6 +2,8 @@
 // driving every task exactly like the glue linked directly.
 #include "mujoco_physics.hpp"
 
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 #include <onsac/config/diagnostics.hpp>
 #include <onsac/config/document.hpp>
@@ -101,8 +103,7 @@ TEST(MujocoPlugin, ConfigurationErrorsAreLocated) {
 }
 
 TEST(MujocoPlugin, BadModelReportsMujocosMessageWithTheFile) {
-  const fs::path dir = fs::temp_directory_path() / "onsac_plugin_test";
-  fs::create_directories(dir);
+  const fs::path dir = onsac::test::scratch_dir("onsac_plugin_test", "bad_model");
   std::ofstream(dir / "broken.xml") << "<mujoco><worldbody><geom type=\"box\"/></worldbody>\n";
   std::ofstream(dir / "env.toml")
       << "[env]\n[env.task]\nid = \"Hopper-v5\"\nxml_file = \"broken.xml\"\n";

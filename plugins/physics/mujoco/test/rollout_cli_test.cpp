@@ -1,5 +1,7 @@
 // `onsac rollout` and `onsac bench env` run as a user runs them (a child process), checked against
 // the env driven directly through the plugin.
+#include <onsac/test/scratch_dir.hpp>
+
 #include <gtest/gtest.h>
 #include <onsac/config/document.hpp>
 #include <onsac/env/env.hpp>
@@ -24,11 +26,9 @@ fs::path source_dir() {
   const char* s = std::getenv("ONSAC_SOURCE_DIR");
   return s ? fs::path(s) : fs::path(".");
 }
-fs::path tmp() {
-  const fs::path d = fs::temp_directory_path() / "onsac_rollout_test";
-  fs::create_directories(d);
-  return d;
-}
+// Per test process: ctest runs the tests of this file side by side, and each captures the CLI's
+// output in tmp() / "stdout.txt".
+fs::path tmp() { return onsac::test::scratch_root("onsac_rollout_test"); }
 
 struct CliRun {
   int code;
