@@ -29,13 +29,17 @@ std::vector<nlohmann::json> json_lines(const std::string& out) {
   return lines;
 }
 
+// `onsac bench <args>`: it must succeed; its JSON lines (none when it failed).
+std::vector<nlohmann::json> run_bench(const std::string& args) {
+  const auto r = run_command(std::string(ONSAC_EXE) + " bench " + args);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return r.exit_code == 0 ? json_lines(r.output) : std::vector<nlohmann::json>{};
+}
+
 TEST(BenchCommand, CriticPrintsBlocksAndAMedianOfThePaperSizes) {
   // Without --transitions the buffer is filled to its capacity (here made small).
-  const auto r = run_command(std::string(ONSAC_EXE) +
-                             " bench critic --updates 12 --blocks 3 --set agent.replay_size=3000");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto lines = json_lines(r.output);
-  ASSERT_EQ(lines.size(), 4u) << r.output;
+  const auto lines = run_bench("critic --updates 12 --blocks 3 --set agent.replay_size=3000");
+  ASSERT_EQ(lines.size(), 4u);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(lines[i]["bench"], "critic_block");
     EXPECT_EQ(lines[i]["updates"], 4);
@@ -70,11 +74,8 @@ TEST(BenchCommand, CriticPrintsBlocksAndAMedianOfThePaperSizes) {
 }
 
 TEST(BenchCommand, CriticFillsTheRequestedTransitions) {
-  const auto r = run_command(std::string(ONSAC_EXE) +
-                             " bench critic --updates 2 --blocks 1 --transitions 1500");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto lines = json_lines(r.output);
-  ASSERT_EQ(lines.size(), 2u) << r.output;
+  const auto lines = run_bench("critic --updates 2 --blocks 1 --transitions 1500");
+  ASSERT_EQ(lines.size(), 2u);
   // Whole iterations of the warm-up fill the buffer: at least the transitions asked for.
   const auto n = lines[1]["replay_size"].get<std::size_t>();
   EXPECT_GE(n, 1500u);
@@ -82,13 +83,10 @@ TEST(BenchCommand, CriticFillsTheRequestedTransitions) {
 }
 
 TEST(BenchCommand, ActorTimesTheFullBatchStepWithTheConfigsAgent) {
-  const auto r =
-      run_command(std::string(ONSAC_EXE) + " bench actor --states 400 --repeat 2" + " --config " +
-                  quoted((kSource / "configs/onsac/hopper.toml").string()) +
-                  " --set agent.actor_samples=3 --threads 2");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const auto lines = json_lines(r.output);
-  ASSERT_EQ(lines.size(), 3u) << r.output;
+  const auto lines = run_bench("actor --states 400 --repeat 2 --config " +
+                               quoted((kSource / "configs/onsac/hopper.toml").string()) +
+                               " --set agent.actor_samples=3 --threads 2");
+  ASSERT_EQ(lines.size(), 3u);
   EXPECT_EQ(lines[0]["bench"], "actor_step");
   const auto& s = lines[2];
   EXPECT_EQ(s["bench"], "actor");
