@@ -245,9 +245,12 @@ void common_options(CLI::App* sub, BenchNnOptions& o) {
 void register_bench_nn(CLI::App& bench, Action& action) {
   auto critic = std::make_shared<BenchNnOptions>();
   CLI::App* c = bench.add_subcommand(
-      "critic", "Median time of one ON-SAC critic-ensemble training step (the real agent's)");
+      "critic",
+      "Time of one ON-SAC critic-ensemble training step (the real agent's) over a critic phase on "
+      "a full replay buffer: the median over blocks and the phase mean");
   common_options(c, *critic);
-  c->add_option("--updates", critic->updates, "critic updates timed in all")
+  c->add_option("--updates", critic->updates,
+                "critic updates timed in all, from the start of a phase (5000: the reference's)")
       ->check(CLI::PositiveNumber);
   c->add_option("--blocks", critic->blocks, "timed blocks; the median is over blocks")
       ->check(CLI::PositiveNumber);
