@@ -43,8 +43,10 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <numeric>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace onsac::cli {
@@ -122,9 +124,10 @@ Bench make_bench(const BenchNnOptions& o, std::size_t transitions) {
                              "\"onsac\")");
   }
   std::vector<double> metrics(b.agent->metric_names().size());
-  const std::size_t capacity = b.agent->replay().capacity();
-  const std::size_t fill = transitions == 0 ? capacity : std::min(transitions, capacity);
-  while (b.agent->replay().size() < fill) b.agent->iterate(metrics);
+  const agents::ReplayBuffer& replay = std::as_const(*b.agent).replay();  // reads only
+  const std::size_t fill =
+      transitions == 0 ? replay.capacity() : std::min(transitions, replay.capacity());
+  while (replay.size() < fill) b.agent->iterate(metrics);
   return b;
 }
 
@@ -153,12 +156,10 @@ int run_critic(const BenchNnOptions& o) {
   b.agent->start_critic_phase();
   const std::uint64_t columns0 = b.agent->next_head_forwards();
   std::vector<double> wall, cpu;
-  double wall_sum = 0;
   for (int k = 0; k < o.blocks; ++k) {
     const double c0 = timing::process_cpu_seconds();
     const auto t0 = Clock::now();
     for (std::int64_t u = 0; u < per_block; ++u) b.agent->critic_update();
-    wall_sum += seconds_since(t0);
     wall.push_back(seconds_since(t0) / static_cast<double>(per_block));
     cpu.push_back((timing::process_cpu_seconds() - c0) / static_cast<double>(per_block));
     nlohmann::json j = head("critic_block", b, o);
@@ -173,9 +174,11 @@ int run_critic(const BenchNnOptions& o) {
   s["critic_target"] = c.critic_target;
   s["optimizer"] = optimizer_plugin(b, "critic");
   s["updates"] = per_block * o.blocks;
-  s["replay_size"] = b.agent->replay().size();
+  s["replay_size"] = std::as_const(*b.agent).replay().size();
   s["median_ms"] = 1e3 * median(wall);
-  s["phase_mean_ms"] = 1e3 * wall_sum / static_cast<double>(per_block * o.blocks);
+  // Blocks of equal size: the mean of their per-update times is the phase's time per update.
+  s["phase_mean_ms"] =
+      1e3 * std::accumulate(wall.begin(), wall.end(), 0.0) / static_cast<double>(wall.size());
   // Columns of s' that went through the actor's MLP (the memoized next-action heads).
   s["actor_columns_per_update"] = static_cast<double>(b.agent->next_head_forwards() - columns0) /
                                   static_cast<double>(per_block * o.blocks);
@@ -192,7 +195,7 @@ int run_actor(const BenchNnOptions& o) {
   const auto S = static_cast<std::size_t>(o.states);
   Bench b = make_bench(o, std::max<std::size_t>(S, 10'000));
   const auto& c = b.agent->config();
-  const auto& rb = b.agent->replay();
+  const auto& rb = std::as_const(*b.agent).replay();
   const std::size_t obs_dim = rb.obs_dim();
   // |D| states from the replay buffer, weighted as the reference weights an episode's states
   // (gamma^t, t counted within 1000-step episodes), none masked.

@@ -27,6 +27,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -89,7 +90,7 @@ int main(int argc, char** argv) {
   auto a = make(task, "warmup_steps = 0\nupdate_after = 1000000000000\n" + th, registry);
   std::vector<double> m(a->metric_names().size());
   double t_collect = 0;
-  while (a->replay().size() < 10'000) {
+  while (std::as_const(*a).replay().size() < 10'000) {
     const auto t0 = Clock::now();
     a->iterate(m);
     t_collect += timing::seconds_since(t0);
@@ -132,7 +133,7 @@ int main(int argc, char** argv) {
       1e3 * median(cpu), ms_update, 1e3 * median(opt), a->critics().params().size());
 
   // Actor step on 5000 states of the replay.
-  const auto& rb = a->replay();
+  const auto& rb = std::as_const(*a).replay();
   const std::size_t S = 5000, O = rb.obs_dim();
   nn::Matrix<float> obs(static_cast<nn::Index>(O), static_cast<nn::Index>(S));
   std::vector<float> w(S), mk(S, 1.0f);
