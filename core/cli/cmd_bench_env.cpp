@@ -129,9 +129,8 @@ int run_bench_env(const BenchEnvOptions& o) {
       raw_loop1 = reinterpret_cast<onsac_raw_step_benchmark_fn>(
           plugin.extension(ONSAC_EXTENSION_RAW_STEP_BENCHMARK));
     }
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return kUsageError;
+  } catch (const config::ConfigError&) {
+    throw;  // main() reports it as it is (not as one of the errors below)
   } catch (const std::exception& e) {
     std::fprintf(stderr, "onsac bench env: %s\n", e.what());
     return kUsageError;
