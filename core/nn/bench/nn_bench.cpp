@@ -150,7 +150,7 @@ void BM_ActorStep(benchmark::State& state) {
         X.col(j).head(t.obs) = obs.col((c0 + j) / R);
         X.col(j).tail(t.act) = a.col(c0 + j);
       }
-      critics.forward(X.leftCols(nc));
+      critics.forward(X.leftCols(nc), -1, nn::WorkSplit::columns);  // then dQ/da
       // L = sum_j w_j (alpha log pi_j - mean_k Q_kj) / sum w  =>  dL/dQ_kj = -w_j / (K sum w).
       for (nn::Index j = 0; j < nc; ++j)
         dQ.col(j).setConstant(-w(0, c0 + j) / (float(kMembers) * wsum));

@@ -197,12 +197,13 @@ T* Network<T>::ln_bias(Index l, Index k, bool grad) const noexcept {
 }
 
 template <class T>
-View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep) {
+View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep, WorkSplit split) {
   if (X.rows != in_[0])
     throw std::invalid_argument("nn: forward input has the wrong number of rows");
   if (X.cols > cap_) reserve(X.cols);
   x_ = {x_copy_.data(), in_[0], X.cols, in_[0]};
   fwd_cols_ = X.cols;
+  split_ = split;
   const Index chunk = chunk_;
   const Index n_chunks = (X.cols + chunk - 1) / chunk;
   // Chunks [0, n_keep) keep their activations.
@@ -211,17 +212,17 @@ View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep)
   if (n_keep < n_chunks &&
       (static_cast<Index>(scratch_.size()) < pool_size(pool) || scratch_cols_ != chunk))
     size_scratch(pool_size(pool));
-  // (member, column chunk) tasks. Chunk c belongs to worker c % T (T = nw workers; the backward
-  // finds its activations in that core's cache), and each worker runs its chunks member by member,
-  // so that one member's weights stay in the core's L2 cache over its chunks (all members' weights
-  // do not fit): task id (k * per_worker + c / T) * T + c % T, whose owner (id % T) is c % T.
-  // Layer 0 reads the caller's X; the task of member 0 copies its chunk of X for backward.
+  // (member, column chunk) tasks, each worker taking its tasks (chunk_plan(): its share of the
+  // members, or every nw-th chunk) member by member: the member's weights stay in that core's L2
+  // cache over its chunks (all members' do not fit), and the backward, which uses the same plan,
+  // finds the activations where they were written. Layer 0 reads
+  // the caller's X; the task of member 0 copies its chunk of X for backward.
   x_in_ = X;
-  const Index nw = pool_size(pool);
-  const Index per_worker = (n_chunks + nw - 1) / nw;
-  parallel_for(pool, K_ * per_worker * nw, [&](Index t, int worker) {
-    const Index w = t % nw, k = (t / nw) / per_worker, c = ((t / nw) % per_worker) * nw + w;
-    if (c >= n_chunks) return;
+  const std::vector<Index>& plan = chunk_plan(n_chunks, n_keep, pool_size(pool), split);
+  parallel_for(pool, static_cast<Index>(plan.size()), [&](Index t, int worker) {
+    const Index item = plan[static_cast<std::size_t>(t)];
+    if (item < 0) return;
+    const Index k = item / n_chunks, c = item % n_chunks;
     const Index j0 = c * chunk, nc = std::min(chunk, X.cols - j0);
     if (k == 0)
       for (Index j = j0; j < j0 + nc; ++j)
@@ -319,19 +320,17 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
   //    (wt()): shared copies written by one core and read by the other measured 3x slower.
   if (static_cast<Index>(wt_.size()) < pool_size(pool)) size_wt(pool_size(pool));
   ++call_;
-  // 2. Deltas of every layer, by (member, column chunk). Chunk c belongs to pool worker c % T as
-  //    in the forward (its activations are in that core's cache) and each worker walks its chunks
-  //    member by member (reusing one member's transposed weights): task id
-  //    (k * per_worker + c / T) * T + c % T (T = nw workers), whose owner (id % T) is c % T. Then
-  //    the input gradient by chunks (it sums over the members).
+  // 2. Deltas of every layer, by (member, column chunk), with the forward's owners (the
+  //    activations are in that core's cache) member by member (reusing one member's transposed
+  //    weights). Then the input gradient by chunks (it sums over the members).
   const Index chunk = chunk_;
   const Index n_chunks = (B + chunk - 1) / chunk;
   if (L_ > 1) {
-    const Index nw = pool_size(pool);
-    const Index per_worker = (n_chunks + nw - 1) / nw;
-    parallel_for(pool, K_ * per_worker * nw, [&](Index t, int worker) {
-      const Index w = t % nw, k = (t / nw) / per_worker, c = ((t / nw) % per_worker) * nw + w;
-      if (c >= n_chunks) return;
+    const std::vector<Index>& plan = chunk_plan(n_chunks, n_chunks, pool_size(pool), split_);
+    parallel_for(pool, static_cast<Index>(plan.size()), [&](Index t, int worker) {
+      const Index item = plan[static_cast<std::size_t>(t)];
+      if (item < 0) return;
+      const Index k = item / n_chunks, c = item % n_chunks;
       const Index j0 = c * chunk;
       backward_member_chunk(worker, k, j0, std::min(chunk, B - j0));
     });
@@ -342,11 +341,59 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
       input_grad_chunk(worker, j0, std::min(chunk, B - j0));
     });
   }
-  // 3. Parameter gradients, by row blocks.
+  // 3. Parameter gradients, by row blocks, each on the core that owns the member.
   if (mode != GradMode::skip) {
-    parallel_for(pool, static_cast<Index>(row_tasks_.size()),
-                 [&](Index t, int) { param_task(row_tasks_[static_cast<std::size_t>(t)]); });
+    const std::vector<Index>& plan = row_plan(pool_size(pool));
+    parallel_for(pool, static_cast<Index>(plan.size()), [&](Index t, int) {
+      const Index item = plan[static_cast<std::size_t>(t)];
+      if (item >= 0) param_task(row_tasks_[static_cast<std::size_t>(item)]);
+    });
   }
+}
+
+template <class T>
+const std::vector<Index>& Network<T>::chunk_plan(Index n_chunks, Index n_keep, int nw,
+                                                 WorkSplit split) {
+  for (const Plan& p : chunk_plans_)
+    if (p.n == n_chunks && p.keep == n_keep && p.nw == nw && p.split == split) return p.tasks;
+  Plan& p = chunk_plans_[next_plan_];
+  next_plan_ = (next_plan_ + 1) % kPlans;
+  p.split = split;
+  p.n = n_chunks;
+  p.keep = n_keep;
+  p.nw = nw;
+  // Kept and other chunks are shared out separately (the same members' share of each).
+  const bool cols = split == WorkSplit::columns;
+  owner_plan(
+      K_ * n_chunks, nw,
+      [&](Index item) {
+        const Index k = item / n_chunks, c = item % n_chunks;
+        if (cols) return static_cast<int>(c % nw);  // member by member, every nw-th chunk
+        if (c < n_keep) return contiguous_owner(k * n_keep + c, K_ * n_keep, nw);
+        const Index rest = n_chunks - n_keep;
+        return contiguous_owner(k * rest + (c - n_keep), K_ * rest, nw);
+      },
+      p.tasks);
+  return p.tasks;
+}
+
+template <class T>
+const std::vector<Index>& Network<T>::row_plan(int nw) {
+  if (row_plan_.nw == nw) return row_plan_.tasks;
+  row_plan_.nw = nw;
+  // Each layer's row blocks in member-major order (layer 0's fused rows are member-major).
+  owner_plan(
+      static_cast<Index>(row_tasks_.size()), nw,
+      [&](Index item) {
+        const RowTask& t = row_tasks_[static_cast<std::size_t>(item)];
+        const Index rows = t.k < 0 ? K_ * out_[0] : out_[static_cast<std::size_t>(t.l)];
+        const Index blocks = (rows + kRowBlock - 1) / kRowBlock;
+        const Index b = t.r0 / kRowBlock;
+        return t.k < 0 ? contiguous_owner(b, blocks, nw)
+                       : contiguous_owner(t.k * blocks + b, K_ * blocks, nw);
+      },
+      row_plan_.tasks);
+  return row_plan_.tasks;
 }
 
 template <class T>

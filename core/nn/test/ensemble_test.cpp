@@ -177,26 +177,36 @@ TEST(Ensemble, DeterministicAcrossThreadCounts) {
   const Matrix<float> X = t::random_matrix<float>(14, B, rng),
                       dQ = t::random_matrix<float>(K, 256, rng);
   Matrix<float> q0, dx0;
-  std::vector<float> g0;
-  for (int threads : {1, 2, 4}) {
-    nn::ThreadPool pool(threads);
-    nn::Ensemble<float> ens(spec, K, &pool);
-    onsac::Rng init(3);
-    ens.init(init);
-    const Matrix<float> q = ens.forward(X);
-    Matrix<float> dx(14, 256);
-    ens.backward(dQ, nn::GradMode::overwrite, dx);
-    const std::vector<float> g(ens.grads().begin(), ens.grads().end());
-    if (threads == 1) {
-      q0 = q;
-      dx0 = dx;
-      g0 = g;
-    } else {
-      EXPECT_EQ(q, q0) << threads;
-      EXPECT_EQ(dx, dx0) << threads;
-      EXPECT_EQ(g, g0) << threads;
+  std::vector<float> g0, gk0;
+  // Both work splits, with 3 threads an uneven share of the members, and the critic step's
+  // forward that keeps only the first 256 columns.
+  for (const nn::WorkSplit split : {nn::WorkSplit::members, nn::WorkSplit::columns})
+    for (int threads : {1, 2, 3, 4}) {
+      nn::ThreadPool pool(threads);
+      nn::Ensemble<float> ens(spec, K, &pool);
+      onsac::Rng init(3);
+      ens.init(init);
+      const Matrix<float> q = ens.forward(X, -1, split);
+      Matrix<float> dx(14, 256);
+      ens.backward(dQ, nn::GradMode::overwrite, dx);
+      const std::vector<float> g(ens.grads().begin(), ens.grads().end());
+      ens.forward(X, 256, split);
+      ens.backward(dQ);
+      const std::vector<float> gk(ens.grads().begin(), ens.grads().end());
+      const std::string where =
+          std::to_string(threads) + " threads, split " + std::to_string(static_cast<int>(split));
+      if (q0.size() == 0) {
+        q0 = q;
+        dx0 = dx;
+        g0 = g;
+        gk0 = gk;
+      } else {
+        EXPECT_EQ(q, q0) << where;
+        EXPECT_EQ(dx, dx0) << where;
+        EXPECT_EQ(g, g0) << where;
+      }
+      EXPECT_EQ(gk, gk0) << where;
     }
-  }
 }
 
 // forward(X, keep): the columns past keep run through the scratch; outputs and the gradients of

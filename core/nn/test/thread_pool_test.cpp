@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <thread>
 #include <vector>
@@ -86,6 +87,61 @@ TEST(ThreadPool, NullPoolRunsSeriallyInOrder) {
   });
   EXPECT_EQ(order, (std::vector<Index>{0, 1, 2, 3, 4}));
   EXPECT_EQ(nn::pool_size(nullptr), 1);
+}
+
+// contiguous_owner: worker w gets items [ceil(w n / nw), ceil((w + 1) n / nw)), a contiguous,
+// increasing, balanced (sizes differ by at most one) cover of [0, n).
+TEST(ThreadPool, ContiguousOwnersCoverTheItemsInBalancedRanges) {
+  for (int nw : {1, 2, 3, 4, 7})
+    for (Index n : {1, 2, 5, 8, 13, 40}) {
+      std::vector<Index> count(static_cast<std::size_t>(nw), 0);
+      int prev = 0;
+      for (Index p = 0; p < n; ++p) {
+        const int w = nn::contiguous_owner(p, n, nw);
+        ASSERT_GE(w, prev) << nw << " " << n;
+        ASSERT_LT(w, nw);
+        prev = w;
+        ++count[static_cast<std::size_t>(w)];
+      }
+      const auto [lo, hi] = std::minmax_element(count.begin(), count.end());
+      EXPECT_LE(*hi - *lo, 1) << nw << " " << n;
+      EXPECT_EQ(nn::contiguous_owner(0, n, nw), 0);
+    }
+}
+
+// owner_plan: entry t (worker t % nw's task) lists that worker's items in increasing order, every
+// item exactly once, -1 only after a worker's last item, and the plan no longer than nw times the
+// busiest worker's count.
+TEST(ThreadPool, OwnerPlanGivesEveryItemToItsOwnerInOrder) {
+  const Index n = 23;
+  const int nw = 3;
+  auto owner = [](Index i) { return static_cast<int>((i * i + 1) % 3); };
+  std::vector<Index> tasks;
+  nn::owner_plan(n, nw, owner, tasks);
+  std::vector<Index> count(nw, 0);
+  for (Index i = 0; i < n; ++i) ++count[static_cast<std::size_t>(owner(i))];
+  ASSERT_EQ(static_cast<Index>(tasks.size()), nw * *std::max_element(count.begin(), count.end()));
+  std::vector<int> seen(n, 0);
+  for (int w = 0; w < nw; ++w) {
+    Index last = -1;
+    bool padding = false;
+    for (std::size_t t = static_cast<std::size_t>(w); t < tasks.size(); t += nw) {
+      if (tasks[t] < 0) {
+        padding = true;
+        continue;
+      }
+      EXPECT_FALSE(padding) << "an item after padding, worker " << w;
+      EXPECT_EQ(owner(tasks[t]), w);
+      EXPECT_GT(tasks[t], last);
+      last = tasks[t];
+      ++seen[static_cast<std::size_t>(tasks[t])];
+    }
+  }
+  for (Index i = 0; i < n; ++i) EXPECT_EQ(seen[static_cast<std::size_t>(i)], 1) << i;
+  // A second plan into the same vector replaces the first (here: everything to worker 1).
+  nn::owner_plan(
+      4, 2, [](Index) { return 1; }, tasks);
+  EXPECT_EQ(tasks, (std::vector<Index>{-1, 0, -1, 1, -1, 2, -1, 3}));
 }
 
 }  // namespace

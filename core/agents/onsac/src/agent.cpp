@@ -156,6 +156,12 @@ OnsacAgent::OnsacAgent(const OnsacConfig& cfg, std::unique_ptr<env::Env> env, Op
   grad_off_.assign(1, 0);
   for (const std::size_t n : pieces) grad_off_.push_back(grad_off_.back() + n);
   grad_sq_.assign(pieces.size(), 0.0);
+  {
+    const int nw = nn::pool_size(pool_.get());
+    const auto n = static_cast<nn::Index>(pieces.size());
+    nn::owner_plan(
+        n, nw, [&](nn::Index i) { return nn::contiguous_owner(i, n, nw); }, piece_plan_);
+  }
   if (auto* p = dynamic_cast<PiecewiseOptimizer*>(opt_.critic.get())) {
     bool same = p->pieces() == pieces.size();
     for (std::size_t i = 0; same && i < pieces.size(); ++i)
@@ -423,8 +429,10 @@ void OnsacAgent::critic_update() {
 void OnsacAgent::critic_step() {
   float* p = critics_->params().data();
   const float* g = critics_->grads().data();
-  nn::parallel_for(pool_.get(), static_cast<nn::Index>(grad_sq_.size()), [&](nn::Index t, int) {
-    const auto i = static_cast<std::size_t>(t);
+  nn::parallel_for(pool_.get(), static_cast<nn::Index>(piece_plan_.size()), [&](nn::Index t, int) {
+    const nn::Index item = piece_plan_[static_cast<std::size_t>(t)];
+    if (item < 0) return;
+    const auto i = static_cast<std::size_t>(item);
     grad_sq_[i] = sum_of_squares(g + grad_off_[i], grad_off_[i + 1] - grad_off_[i]);
     if (critic_opt_pieces_) critic_opt_pieces_->step_piece(i, p, g);
   });
@@ -470,7 +478,7 @@ void OnsacAgent::actor_update() {
       xa_.col(j).head(O) = ab_.obs.col(s);
       xa_.col(j).segment(O, A) = acts.col(c0 + j);
     }
-    const auto Q = critics_->forward(xa_.leftCols(nc));
+    const auto Q = critics_->forward(xa_.leftCols(nc), -1, nn::WorkSplit::columns);  // then dQ/da
     for (nn::Index j = 0; j < nc; ++j) {
       const double c = ab_.coef[static_cast<std::size_t>((c0 + j) / R_)];
       double q = 0;

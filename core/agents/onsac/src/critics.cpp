@@ -56,9 +56,10 @@ void Critics::reserve(nn::Index cols) {
   }
 }
 
-nn::ConstMatrixMap<float> Critics::forward(const nn::ConstMatrixRef<float>& X, nn::Index keep) {
+nn::ConstMatrixMap<float> Critics::forward(const nn::ConstMatrixRef<float>& X, nn::Index keep,
+                                           nn::WorkSplit split) {
   cols_ = X.cols();
-  if (ensemble_) return ensemble_->forward(X, keep);
+  if (ensemble_) return ensemble_->forward(X, keep, split);
   reserve(cols_);
   for (int k = 0; k < K_; ++k)
     out_.row(k).head(cols_) = mlps_[static_cast<std::size_t>(k)]->forward(X, keep);

@@ -64,9 +64,12 @@ class Ensemble {
 
   // (K*out x B) for X (in x B). keep >= 0: only the first keep columns may be backpropagated
   // (their activations are kept; the others, e.g. the (s', a') half of the critic step, run
-  // through a scratch that stays in the cache). The output does not depend on keep.
-  ConstMatrixMap<T> forward(const ConstMatrixRef<T>& X, Index keep = -1) {
-    return map(net_.forward(view_of<T>(X), pool_, keep));
+  // through a scratch that stays in the cache). The output does not depend on keep. `split`: how
+  // the threads share this forward and the next backward (WorkSplit in types.hpp: members when
+  // the backward wants parameter gradients, columns when it wants only dX); same bits either way.
+  ConstMatrixMap<T> forward(const ConstMatrixRef<T>& X, Index keep = -1,
+                            WorkSplit split = WorkSplit::members) {
+    return map(net_.forward(view_of<T>(X), pool_, keep, split));
   }
   ConstMatrixMap<T> output() const noexcept { return map(net_.output()); }
 

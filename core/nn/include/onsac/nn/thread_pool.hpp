@@ -15,7 +15,9 @@
 
 #include <onsac/nn/types.hpp>
 
+#include <algorithm>
 #include <memory>
+#include <vector>
 
 namespace onsac::nn {
 
@@ -61,5 +63,32 @@ void parallel_for(ThreadPool* pool, Index n_tasks, F&& f) noexcept {
 
 // Number of workers parallel_for(pool, ...) may use.
 inline int pool_size(const ThreadPool* pool) noexcept { return pool ? pool->size() : 1; }
+
+// Worker of item p when n items are shared out among nw workers in contiguous ranges (the first
+// n / nw items to worker 0, and so on).
+inline int contiguous_owner(Index p, Index n, int nw) noexcept {
+  return static_cast<int>(p * nw / n);
+}
+
+// A task list for parallel_for that hands each item i in [0, n_items) to worker owner(i) (in
+// [0, nw)), each worker's items in increasing order: entry t of `tasks` (the task that belongs to
+// worker t % nw) is an item, or -1 where that worker has fewer items than the busiest one (nothing
+// to do). O(nw * n_items) calls of owner; allocates only when `tasks` must grow, so build plans
+// once per shape, not per call.
+template <class Owner>
+void owner_plan(Index n_items, int nw, Owner&& owner, std::vector<Index>& tasks) {
+  Index longest = 0;
+  for (int w = 0; w < nw; ++w) {
+    Index count = 0;
+    for (Index i = 0; i < n_items; ++i) count += owner(i) == w;
+    longest = std::max(longest, count);
+  }
+  tasks.assign(static_cast<std::size_t>(nw * longest), -1);
+  for (int w = 0; w < nw; ++w) {
+    Index j = 0;
+    for (Index i = 0; i < n_items; ++i)
+      if (owner(i) == w) tasks[static_cast<std::size_t>(j++ * nw + w)] = i;
+  }
+}
 
 }  // namespace onsac::nn

@@ -45,6 +45,15 @@ enum class GradMode {
   skip,        // parameter gradients are not computed (e.g. only input gradients are wanted)
 };
 
+// How a forward pass and the backward pass after it share the work among a pool's threads (the
+// results are the same bits either way; only the speed differs).
+enum class WorkSplit {
+  members,  // each worker owns a contiguous share of the members, with their activations, deltas
+            // and parameter gradients: for a backward with parameter gradients (the critic step)
+  columns,  // each worker owns every n-th column chunk of every member: for a backward that only
+            // wants the input gradient, which sums over the members per column (the actor step)
+};
+
 // A non-owning description of a column-major matrix: element (i, j) at data[i + j * ld].
 template <class T>
 struct View {

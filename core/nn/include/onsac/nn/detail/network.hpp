@@ -10,10 +10,10 @@
 // the same layout.
 //
 // Parallel work (see README.md): forward = one parallel region over (member, column chunk) tasks,
-// each worker's chunks member by member; backward = transposes of the weights (caller), then
-// (member, column chunk) tasks for the deltas, column chunks for the input gradient, then row
-// blocks of the parameter gradients. Every task writes disjoint outputs with a fixed operation
-// sequence.
+// each worker owning a contiguous share of the members or every n-th chunk (WorkSplit); backward =
+// (member, column chunk) tasks for the deltas (same owners), column chunks for the input gradient,
+// then row blocks of the parameter gradients (same owners). Every task writes disjoint outputs with
+// a fixed operation sequence.
 #pragma once
 
 #include <onsac/common/random.hpp>
@@ -73,7 +73,9 @@ class Network {
   // whole column chunk) keep their activations for backward; the others run through a small
   // per-worker scratch that stays in the cache (the bootstrap half of the critic step, whose
   // activations are never needed). The output is the same either way, bit for bit.
-  View<const T> forward(View<const T> X, ThreadPool* pool, Index keep = -1);
+  // `split`: how this forward and the next backward share the work among the pool's threads.
+  View<const T> forward(View<const T> X, ThreadPool* pool, Index keep = -1,
+                        WorkSplit split = WorkSplit::members);
   View<const T> output() const noexcept;
   Index forward_cols() const noexcept { return fwd_cols_; }
   Index backward_cols() const noexcept { return kept_cols_; }
@@ -109,6 +111,26 @@ class Network {
   void backward_member_chunk(int worker, Index k, Index j0, Index nc) noexcept;
   void input_grad_chunk(int worker, Index j0, Index nc) noexcept;
   void param_task(const RowTask& t) noexcept;
+
+  // Task plans (owner_plan() in thread_pool.hpp). WorkSplit::members: worker w of n takes the
+  // (member, chunk) items at member-major positions [w/n, (w+1)/n) of the kept chunks and the same
+  // share of the other chunks, so that a member's weights, activations and deltas are written
+  // and read by one core (the member in the middle of an odd split is shared); columns: every
+  // n-th chunk of every member. The parameter-gradient row blocks always go by members (the same
+  // share of each layer's blocks). Plans are kept for the last kPlans shapes (the critic and
+  // actor steps use a handful), so that a training loop builds (and allocates) each once.
+  struct Plan {
+    Index n = -1, keep = -1;
+    int nw = 0;
+    WorkSplit split = WorkSplit::members;
+    std::vector<Index> tasks;  // item k * n + c, or -1
+  };
+  static constexpr int kPlans = 8;
+  const std::vector<Index>& chunk_plan(Index n_chunks, Index n_keep, int nw, WorkSplit split);
+  const std::vector<Index>& row_plan(int nw);
+  Plan chunk_plans_[kPlans];
+  int next_plan_ = 0;
+  Plan row_plan_;
 
   MlpSpec spec_;
   Index K_ = 1;
@@ -149,6 +171,7 @@ class Network {
   View<const T> x_{};     // the forward input as kept for backward (x_copy_)
   View<const T> x_in_{};  // the caller's forward input (valid during forward only)
   Index fwd_cols_ = 0;
+  WorkSplit split_ = WorkSplit::members;
   Index kept_cols_ = 0;
   View<const T> dy_{};
   View<T> dx_{};

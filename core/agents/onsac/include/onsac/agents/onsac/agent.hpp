@@ -174,6 +174,10 @@ class OnsacAgent final : public train::Algorithm {
   PiecewiseOptimizer* critic_opt_pieces_ = nullptr;  // opt_.critic, when split as grad_off_
   std::vector<std::size_t> grad_off_;                // critic_pieces() as offsets, then the end
   std::vector<double> grad_sq_;                      // per piece: the sum of the squared gradients
+  // critic_step()'s tasks: worker w takes the w-th contiguous share of the pieces, which holds
+  // (mostly) the parameters of the critics whose gradients that core computed (the networks give
+  // each worker a contiguous share of the members, nn/README.md).
+  std::vector<nn::Index> piece_plan_;
   ReplayBuffer replay_;
   float temp_x_ = 0;
 
