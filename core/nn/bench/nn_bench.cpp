@@ -267,6 +267,27 @@ void BM_GemmEigen(benchmark::State& state) {
   Eigen::setNbThreads(1);
 }
 
+// The core's float FMA peak, the yardstick for the GEMM figures: 12 independent chains of fused
+// multiply-adds on full vectors (AVX-512 when built for it; Eigen's packet otherwise), enough to
+// cover the FMA latency on two pipes. Run it pinned (`taskset -c N`) to compare the cores.
+void BM_PeakFma(benchmark::State& state) {
+  using Packet = Eigen::internal::packet_traits<float>::type;
+  constexpr int kChains = 12;
+  constexpr int kLanes = Eigen::internal::packet_traits<float>::size;
+  constexpr long kSteps = 1 << 20;
+  Packet acc[kChains];
+  for (int c = 0; c < kChains; ++c) acc[c] = Eigen::internal::pset1<Packet>(1.0f + 1e-3f * c);
+  const Packet a = Eigen::internal::pset1<Packet>(0.999999f);
+  const Packet b = Eigen::internal::pset1<Packet>(1e-7f);
+  for (auto _ : state) {
+    for (long i = 0; i < kSteps; ++i)
+      for (int c = 0; c < kChains; ++c) acc[c] = Eigen::internal::pmadd(acc[c], a, b);
+    for (int c = 0; c < kChains; ++c) benchmark::DoNotOptimize(acc[c]);
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * kChains * kLanes * kSteps * 1e-9,
+                                                 benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"task", "threads"});
   for (int task = 0; task < 2; ++task)
@@ -284,6 +305,7 @@ BENCHMARK(BM_ActorStep)->Apply(args)->Iterations(5);
 BENCHMARK(BM_EnsembleForward512)->Apply(args);
 BENCHMARK(BM_EnsembleBackward256)->Apply(args);
 
+BENCHMARK(BM_PeakFma)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_GemmLibrary)
     ->ArgNames({"n", "bt"})
     ->Args({256, 0})

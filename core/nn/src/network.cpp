@@ -215,8 +215,8 @@ View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep,
   // (member, column chunk) tasks, each worker taking its tasks (chunk_plan(): its share of the
   // members, or every nw-th chunk) member by member: the member's weights stay in that core's L2
   // cache over its chunks (all members' do not fit), and the backward, which uses the same plan,
-  // finds the activations where they were written. Layer 0 reads
-  // the caller's X; the task of member 0 copies its chunk of X for backward.
+  // finds the activations where they were written. Layer 0 reads the caller's X; the task of
+  // member 0 copies its chunk of X for backward.
   x_in_ = X;
   const std::vector<Index>& plan = chunk_plan(n_chunks, n_keep, pool_size(pool), split);
   parallel_for(pool, static_cast<Index>(plan.size()), [&](Index t, int worker) {
