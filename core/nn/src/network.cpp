@@ -214,11 +214,11 @@ View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep,
     size_scratch(pool_size(pool));
   // (member, column chunk) tasks, each worker taking its tasks (chunk_plan(): its share of the
   // members, or every nw-th chunk) member by member: the member's weights stay in that core's L2
-  // cache over its chunks (all members' do not fit), and the backward, which uses the same plan,
+  // cache over its chunks (all members' do not fit), and the backward, which uses the same split,
   // finds the activations where they were written. Layer 0 reads the caller's X; the task of
   // member 0 copies its chunk of X for backward.
   x_in_ = X;
-  const std::vector<Index>& plan = chunk_plan(n_chunks, n_keep, pool_size(pool), split);
+  const std::vector<Index>& plan = chunk_plan(fwd_plan_, n_chunks, n_keep, pool_size(pool), split);
   parallel_for(pool, static_cast<Index>(plan.size()), [&](Index t, int worker) {
     const Index item = plan[static_cast<std::size_t>(t)];
     if (item < 0) return;
@@ -320,13 +320,15 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
   //    (wt()): shared copies written by one core and read by the other measured 3x slower.
   if (static_cast<Index>(wt_.size()) < pool_size(pool)) size_wt(pool_size(pool));
   ++call_;
-  // 2. Deltas of every layer, by (member, column chunk), with the forward's owners (the
-  //    activations are in that core's cache) member by member (reusing one member's transposed
-  //    weights). Then the input gradient by chunks (it sums over the members).
+  // 2. Deltas of every layer, by (member, column chunk), with the forward's split (the same owners
+  //    when the backward covers all kept chunks, as the critic step's does: the activations are in
+  //    that core's cache), member by member (reusing one member's transposed weights). Then the
+  //    input gradient by chunks (it sums over the members).
   const Index chunk = chunk_;
   const Index n_chunks = (B + chunk - 1) / chunk;
   if (L_ > 1) {
-    const std::vector<Index>& plan = chunk_plan(n_chunks, n_chunks, pool_size(pool), split_);
+    const std::vector<Index>& plan =
+        chunk_plan(bwd_plan_, n_chunks, n_chunks, pool_size(pool), split_);
     parallel_for(pool, static_cast<Index>(plan.size()), [&](Index t, int worker) {
       const Index item = plan[static_cast<std::size_t>(t)];
       if (item < 0) return;
@@ -352,16 +354,18 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
 }
 
 template <class T>
-const std::vector<Index>& Network<T>::chunk_plan(Index n_chunks, Index n_keep, int nw,
+const std::vector<Index>& Network<T>::chunk_plan(Plan& p, Index n_chunks, Index n_keep, int nw,
                                                  WorkSplit split) {
-  for (const Plan& p : chunk_plans_)
-    if (p.n == n_chunks && p.keep == n_keep && p.nw == nw && p.split == split) return p.tasks;
-  Plan& p = chunk_plans_[next_plan_];
-  next_plan_ = (next_plan_ + 1) % kPlans;
+  if (p.n == n_chunks && p.keep == n_keep && p.nw == nw && p.split == split) return p.tasks;
   p.split = split;
   p.n = n_chunks;
   p.keep = n_keep;
   p.nw = nw;
+  // The longest plan for any width up to capacity(): nw times the busiest worker's items, at most
+  // K * (chunks + nw) (columns) or K * chunks + 2 nw (members: two contiguous shares).
+  const Index max_chunks = std::max((cap_ + chunk_ - 1) / chunk_, n_chunks);
+  const auto bound = static_cast<std::size_t>(K_ * (max_chunks + nw) + 2 * nw);
+  if (p.tasks.capacity() < bound) p.tasks.reserve(bound);
   // Kept and other chunks are shared out separately (the same members' share of each).
   const bool cols = split == WorkSplit::columns;
   owner_plan(

@@ -155,4 +155,33 @@ TEST(SteadyState, TrainingStepsAllocateNothing) {
   EXPECT_GT(t::max_abs(step.actor.grads()), 0.0);
 }
 
+// Batches of any width up to the reserved one (ON-SAC's actor step ends on a partial chunk, the
+// memoized next-action heads run on however many states were not drawn yet) allocate nothing
+// either, with either work split and any kept prefix: more distinct shapes than any cache holds.
+TEST(SteadyState, EveryBatchWidthUpToTheReservedOneAllocatesNothing) {
+  Step step;
+  step.run();
+  auto widths = [&](auto&& f) {
+    for (Index n = 1; n <= 2 * Step::B; n += 13) f(n);
+  };
+  auto pass = [&](Index n) {
+    for (const nn::WorkSplit split : {nn::WorkSplit::members, nn::WorkSplit::columns}) {
+      step.critics.forward(step.X.leftCols(n), n / 2, split);
+      if (n / 2 > 0) step.critics.backward(step.dQ.leftCols(n / 2), nn::GradMode::overwrite);
+      step.critics.forward(step.Xa.leftCols(n), -1, split);
+      step.critics.backward(step.dQa.leftCols(n), nn::GradMode::skip, step.dXa.leftCols(n));
+    }
+    step.actor.sample(step.obs.leftCols(std::min(n, Step::S)),
+                      step.eps_actor.leftCols(std::min(n, Step::S)));
+  };
+  widths(pass);  // warm-up: the first call at a new pool size may size its task lists
+  g_allocations = 0;
+  g_counting = true;
+  Eigen::internal::set_is_malloc_allowed(false);
+  widths(pass);
+  Eigen::internal::set_is_malloc_allowed(true);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
 }  // namespace

@@ -64,8 +64,8 @@ void parallel_for(ThreadPool* pool, Index n_tasks, F&& f) noexcept {
 // Number of workers parallel_for(pool, ...) may use.
 inline int pool_size(const ThreadPool* pool) noexcept { return pool ? pool->size() : 1; }
 
-// Worker of item p when n items are shared out among nw workers in contiguous ranges (the first
-// n / nw items to worker 0, and so on).
+// Worker of item p when n items are shared out among nw workers in contiguous, balanced ranges:
+// worker w gets items [ceil(w n / nw), ceil((w + 1) n / nw)).
 inline int contiguous_owner(Index p, Index n, int nw) noexcept {
   return static_cast<int>(p * nw / n);
 }

@@ -117,20 +117,19 @@ class Network {
   // share of the other chunks, so that a member's weights, activations and deltas are written
   // and read by one core (the member in the middle of an odd split is shared); columns: every
   // n-th chunk of every member. The parameter-gradient row blocks always go by members (the same
-  // share of each layer's blocks). Plans are kept for the last kPlans shapes (the critic and
-  // actor steps use a handful), so that a training loop builds (and allocates) each once.
+  // share of each layer's blocks). The forward and the backward each rebuild their plan when the
+  // shape changes (a few hundred integer operations), into a list whose capacity covers every
+  // width up to capacity(), so that no batch width allocates once the workspaces are sized.
   struct Plan {
     Index n = -1, keep = -1;
     int nw = 0;
     WorkSplit split = WorkSplit::members;
     std::vector<Index> tasks;  // item k * n + c, or -1
   };
-  static constexpr int kPlans = 8;
-  const std::vector<Index>& chunk_plan(Index n_chunks, Index n_keep, int nw, WorkSplit split);
+  const std::vector<Index>& chunk_plan(Plan& p, Index n_chunks, Index n_keep, int nw,
+                                       WorkSplit split);
   const std::vector<Index>& row_plan(int nw);
-  Plan chunk_plans_[kPlans];
-  int next_plan_ = 0;
-  Plan row_plan_;
+  Plan fwd_plan_, bwd_plan_, row_plan_;
 
   MlpSpec spec_;
   Index K_ = 1;

@@ -41,8 +41,9 @@ class Critics {
 
   // Every critic on X ((obs + action) x N); the K x N result is valid until the next forward.
   // keep >= 0: a later backward covers at most the first keep columns (the others keep no
-  // activations; same result). split: nn::WorkSplit::columns before backward_input() (the actor
-  // step), members before backward() (same result, faster).
+  // activations; same result). split (fused layout only; the separate critics are single
+  // networks): nn::WorkSplit::columns before backward_input() (the actor step), members before
+  // backward() (same result, faster).
   nn::ConstMatrixMap<float> forward(const nn::ConstMatrixRef<float>& X, nn::Index keep = -1,
                                     nn::WorkSplit split = nn::WorkSplit::members);
   // Critic k alone on its own X_k (separate layout only): writes row k of output().
