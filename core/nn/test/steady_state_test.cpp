@@ -159,26 +159,26 @@ TEST(SteadyState, TrainingStepsAllocateNothing) {
 // memoized next-action heads run on however many states were not drawn yet) allocate nothing
 // either, with either work split and any kept prefix: more distinct shapes than any cache holds.
 TEST(SteadyState, EveryBatchWidthUpToTheReservedOneAllocatesNothing) {
-  Step step;
-  step.run();
-  auto widths = [&](auto&& f) {
-    for (Index n = 1; n <= 2 * Step::B; n += 13) f(n);
-  };
-  auto pass = [&](Index n) {
-    for (const nn::WorkSplit split : {nn::WorkSplit::members, nn::WorkSplit::columns}) {
-      step.critics.forward(step.X.leftCols(n), n / 2, split);
-      if (n / 2 > 0) step.critics.backward(step.dQ.leftCols(n / 2), nn::GradMode::overwrite);
-      step.critics.forward(step.Xa.leftCols(n), -1, split);
-      step.critics.backward(step.dQa.leftCols(n), nn::GradMode::skip, step.dXa.leftCols(n));
+  Step step;  // reserves the workspaces for the widest batches
+  // Pass 0 warms up on one and two columns only (the first calls at a new pool size size their
+  // task lists, for every width up to the reserved one); pass 1 counts over all widths.
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      g_allocations = 0;
+      g_counting = true;
+      Eigen::internal::set_is_malloc_allowed(false);
     }
-    step.actor.sample(step.obs.leftCols(std::min(n, Step::S)),
-                      step.eps_actor.leftCols(std::min(n, Step::S)));
-  };
-  widths(pass);  // warm-up: the first call at a new pool size may size its task lists
-  g_allocations = 0;
-  g_counting = true;
-  Eigen::internal::set_is_malloc_allowed(false);
-  widths(pass);
+    for (Index n = 1; n <= (pass == 0 ? 2 : 2 * Step::B); n += pass == 0 ? 1 : 13) {
+      for (const nn::WorkSplit split : {nn::WorkSplit::members, nn::WorkSplit::columns}) {
+        step.critics.forward(step.X.leftCols(n), n / 2, split);
+        if (n / 2 > 0) step.critics.backward(step.dQ.leftCols(n / 2), nn::GradMode::overwrite);
+        step.critics.forward(step.Xa.leftCols(n), -1, split);
+        step.critics.backward(step.dQa.leftCols(n), nn::GradMode::skip, step.dXa.leftCols(n));
+      }
+      const Index s = std::min(n, Step::S);
+      step.actor.sample(step.obs.leftCols(s), step.eps_actor.leftCols(s));
+    }
+  }
   Eigen::internal::set_is_malloc_allowed(true);
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
