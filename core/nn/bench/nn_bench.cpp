@@ -11,6 +11,7 @@
 // Arguments: task (0 = Hopper 11+3, 1 = Humanoid 348+17), threads.
 #include <onsac/nn/ensemble.hpp>
 #include <onsac/nn/gemm.hpp>
+#include <onsac/nn/layer_norm.hpp>
 #include <onsac/nn/policy.hpp>
 
 #include <benchmark/benchmark.h>
@@ -288,6 +289,47 @@ void BM_PeakFma(benchmark::State& state) {
                                                  benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The fused LayerNorm + tanh passes on one column chunk of one member (256 x 32, in the cache):
+// the compute floor of the passes that the critic step runs on 5 x 512 (forward) and 5 x 256
+// (backward) such columns per hidden layer. Counter: ns per 16-float vector.
+void BM_LayerNormTanh(benchmark::State& state) {
+  const bool backward = state.range(0) != 0;
+  const nn::Index n = kHidden, cols = 32;
+  onsac::Rng rng(5);
+  nn::Matrix<float> Z(n, cols), Z0(n, cols), H(n, cols), D(n, cols), D0(n, cols), dZ(n, cols);
+  std::vector<float> gain(n), bias(n), rstd(cols), psum(n), pdot(n);
+  fill_normal(Z0, rng);
+  fill_normal(D0, rng);
+  for (nn::Index i = 0; i < n; ++i) {
+    gain[static_cast<std::size_t>(i)] = 1.0f + 0.01f * static_cast<float>(i % 7);
+    bias[static_cast<std::size_t>(i)] = 0.01f * static_cast<float>(i % 5);
+  }
+  const auto view = [](nn::Matrix<float>& m) {
+    return nn::View<float>{m.data(), m.rows(), m.cols(), m.rows()};
+  };
+  Z = Z0;
+  nn::layer_norm_tanh_forward<float>(view(Z), gain.data(), bias.data(), 1e-5f, rstd.data(),
+                                     view(H));
+  for (auto _ : state) {
+    if (backward) {
+      D = D0;  // (a 32 KB copy, included)
+      const nn::View<float> h = view(H), x = view(Z);
+      nn::layer_norm_tanh_backward<float>(view(D), {h.data, n, cols, n}, {x.data, n, cols, n},
+                                          rstd.data(), gain.data(), view(dZ), psum.data(),
+                                          pdot.data());
+    } else {
+      nn::layer_norm_tanh_forward<float>(view(Z), gain.data(), bias.data(), 1e-5f, rstd.data(),
+                                         view(H));
+    }
+    benchmark::DoNotOptimize(H.data());
+    benchmark::DoNotOptimize(dZ.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["s/vector"] = benchmark::Counter(
+      static_cast<double>(n * cols / 16),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 void args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"task", "threads"});
   for (int task = 0; task < 2; ++task)
@@ -306,6 +348,7 @@ BENCHMARK(BM_EnsembleForward512)->Apply(args);
 BENCHMARK(BM_EnsembleBackward256)->Apply(args);
 
 BENCHMARK(BM_PeakFma)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LayerNormTanh)->ArgName("backward")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GemmLibrary)
     ->ArgNames({"n", "bt"})
     ->Args({256, 0})

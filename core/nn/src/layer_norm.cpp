@@ -67,14 +67,16 @@ inline void columns_rstd(const T* const* z, Index n, T eps, T* mean, T* rstd) no
 
 // xhat = (z - mean) * rstd (may overwrite z); y = gain * xhat + bias, then tanh when kTanh.
 template <class T, bool kTanh>
+// pfw (may be null): a column to prefetch for writing along the way (the output column G ahead).
 inline void normalise_column(const T* z, const T* gain, const T* bias, Index n, T mean, T r,
-                             T* xhat, T* y) noexcept {
+                             T* xhat, T* y, const T* pfw) noexcept {
   using S = Simd<T>;
   using V = typename S::V;
   constexpr Index W = S::W;
   const V m = S::set1(mean), rv = S::set1(r);
   // Full vectors use plain loads and stores (masked stores are slow on AMD); the tail is masked.
   auto step = [&](Index i, auto mk, auto load, auto store) {
+    if (pfw) simd::prefetch_write(pfw + i);
     const V x = S::mul(S::sub(load(z + i, mk), m), rv);
     V out = S::fma(load(gain + i, mk), x, load(bias + i, mk));
     if constexpr (kTanh) out = S::tanh(out);
@@ -102,10 +104,13 @@ inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps
     T mean[G], r[G];
     for (int g = 0; g < G; ++g) z[g] = Z.col(j + g);
     columns_rstd<T, G>(z, Z.rows, eps, mean, r);
+    // The next group's output columns are prefetched for writing while this group is normalised:
+    // the kept activations are megabytes, so H's lines come from L3 (1.5 % of the critic step).
+    const bool pf = j + 2 * G <= Z.cols;
     for (int g = 0; g < G; ++g) {
       rstd[j + g] = r[g];
       normalise_column<T, kTanh>(z[g], gain, bias, Z.rows, mean[g], r[g], xhat.col(j + g),
-                                 Y.col(j + g));
+                                 Y.col(j + g), pf ? Y.col(j + G + g) : nullptr);
     }
   }
   for (; j < Z.cols; ++j) {
@@ -113,7 +118,7 @@ inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps
     T mean, r;
     columns_rstd<T, 1>(&z, Z.rows, eps, &mean, &r);
     rstd[j] = r;
-    normalise_column<T, kTanh>(z, gain, bias, Z.rows, mean, r, xhat.col(j), Y.col(j));
+    normalise_column<T, kTanh>(z, gain, bias, Z.rows, mean, r, xhat.col(j), Y.col(j), nullptr);
   }
 }
 
@@ -124,7 +129,8 @@ inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps
 // LayerNorm bias and gain gradients of these columns; the operations of row_sum_and_dot).
 template <class T, bool kTanh, bool kPart, int G>
 inline void backward_group(T* const* d, const T* const* h, const T* const* xhat, const T* rstd,
-                           const T* gain, Index n, T* const* dz, T* psum, T* pdot) noexcept {
+                           const T* gain, Index n, T* const* dz, T* psum, T* pdot,
+                           const T* const* pf, int npf) noexcept {
   using S = Simd<T>;
   using V = typename S::V;
   constexpr Index W = S::W;
@@ -132,6 +138,7 @@ inline void backward_group(T* const* d, const T* const* h, const T* const* xhat,
   V s1[G], s2[G];
   for (int g = 0; g < G; ++g) s1[g] = s2[g] = S::zero();
   auto pass1 = [&](Index i, auto mk, auto load, auto store) {
+    for (int q = 0; q < npf; ++q) simd::prefetch(pf[q] + i);
     const V gv = load(gain + i, mk);
     V ps, pd;
     if constexpr (kPart) {
@@ -193,20 +200,31 @@ inline void backward_columns(View<T> D, View<const T> H, View<const T> xhat, con
     T* dz[G];
     const T* h[G];
     const T* x[G];
+    // The next group's xhat and h columns (written by the forward, megabytes earlier: in L3)
+    // are prefetched during this group's first pass.
+    const T* pf[2 * G];
+    int npf = 0;
+    if (j + 2 * G <= D.cols) {
+      for (int g = 0; g < G; ++g) {
+        pf[npf++] = xhat.col(j + G + g);
+        if (kTanh) pf[npf++] = H.col(j + G + g);
+      }
+    }
     for (int g = 0; g < G; ++g) {
       d[g] = D.col(j + g);
       dz[g] = dZ.col(j + g);
       h[g] = kTanh ? H.col(j + g) : nullptr;
       x[g] = xhat.col(j + g);
     }
-    backward_group<T, kTanh, kPart, G>(d, h, x, rstd + j, gain, D.rows, dz, psum, pdot);
+    backward_group<T, kTanh, kPart, G>(d, h, x, rstd + j, gain, D.rows, dz, psum, pdot, pf, npf);
   }
   for (; j < D.cols; ++j) {
     T* d = D.col(j);
     T* dz = dZ.col(j);
     const T* h = kTanh ? H.col(j) : nullptr;
     const T* x = xhat.col(j);
-    backward_group<T, kTanh, kPart, 1>(&d, &h, &x, rstd + j, gain, D.rows, &dz, psum, pdot);
+    backward_group<T, kTanh, kPart, 1>(&d, &h, &x, rstd + j, gain, D.rows, &dz, psum, pdot, nullptr,
+                                       0);
   }
 }
 

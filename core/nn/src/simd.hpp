@@ -17,6 +17,14 @@ namespace onsac::nn::simd {
 
 #if ONSAC_NN_AVX512
 
+// Software prefetches of the cache line at p (into L1; for writing: in exclusive state).
+inline void prefetch(const void* p) noexcept {
+  _mm_prefetch(static_cast<const char*>(p), _MM_HINT_T0);
+}
+inline void prefetch_write(const void* p) noexcept {
+  _mm_prefetch(static_cast<const char*>(p), _MM_HINT_ET0);
+}
+
 template <class T>
 struct Simd;
 
