@@ -133,7 +133,8 @@ void Network<T>::reserve(Index max_cols) {
     const auto i = static_cast<std::size_t>(l);
     const Index rows = K_ * out_[l];
     h_[i].assign(n(rows), T(0));
-    d_[i].assign(n(rows), T(0));
+    // With LayerNorm, dL/dh is a per-chunk temporary (bwd_scratch_); without, it is dz.
+    if (!spec_.layer_norm) d_[i].assign(n(rows), T(0));
     if (spec_.layer_norm) {
       zx_[i].assign(n(rows), T(0));
       dz_[i].assign(n(rows), T(0));
@@ -319,6 +320,9 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
   // 1. The transposed weights W^T for the deltas are made by each worker for itself on first use
   //    (wt()): shared copies written by one core and read by the other measured 3x slower.
   if (static_cast<Index>(wt_.size()) < pool_size(pool)) size_wt(pool_size(pool));
+  if (spec_.layer_norm && L_ > 1 &&
+      (static_cast<Index>(bwd_scratch_.size()) < pool_size(pool) || bwd_scratch_cols_ != chunk_))
+    size_bwd_scratch(pool_size(pool));
   ++call_;
   // 2. Deltas of every layer, by (member, column chunk), with the forward's split (the same owners
   //    when the backward covers all kept chunks, as the critic step's does: the activations are in
@@ -401,6 +405,15 @@ const std::vector<Index>& Network<T>::row_plan(int nw) {
 }
 
 template <class T>
+void Network<T>::size_bwd_scratch(int workers) {
+  Index rows = 0;
+  for (Index l = 0; l + 1 < L_; ++l) rows = std::max(rows, out_[static_cast<std::size_t>(l)]);
+  bwd_scratch_.resize(static_cast<std::size_t>(workers));
+  for (auto& b : bwd_scratch_) b.assign(static_cast<std::size_t>(rows * chunk_), T(0));
+  bwd_scratch_cols_ = chunk_;
+}
+
+template <class T>
 void Network<T>::size_wt(int workers) {
   wt_.resize(static_cast<std::size_t>(workers));
   for (auto& b : wt_) b.assign(static_cast<std::size_t>(wt_off_.back()), T(0));
@@ -443,7 +456,12 @@ void Network<T>::backward_member_chunk(int worker, Index k, Index j0, Index nc) 
       } else {
         dz = act(ln ? dz_[i] : d_[i], l, k, j0, nc);
       }
-      const View<T> dh = act(d_[i - 1], l - 1, k, j0, nc);
+      // dL/dh of layer l - 1: with LayerNorm a temporary that stays in this core's cache (the
+      // LayerNorm backward turns it into dz at once), otherwise the kept dz.
+      const Index o = out_[i - 1];
+      const View<T> dh =
+          ln ? View<T>{bwd_scratch_[static_cast<std::size_t>(worker)].data(), o, nc, o}
+             : act(d_[i - 1], l - 1, k, j0, nc);
       gemm::nn(in_[i], nc, out_[i], wt(worker, l, k), in_[i], dz.data, dz.ld, dh.data, dh.ld,
                gemm::Init::zero);
       const View<const T> h = act(h_[i - 1], l - 1, k, j0, nc);

@@ -143,7 +143,8 @@ class Network {
 
   Index cap_ = 0;
   Index chunk_ = 32;
-  // Workspaces, per hidden layer l: Z/xhat, H, dH->dY, dZ (LayerNorm only), each K*out_l x cap;
+  // Workspaces, per hidden layer l: Z/xhat (LayerNorm only), H, dH = dZ (without LayerNorm only),
+  // dZ (LayerNorm only), each K*out_l x cap;
   // rstd (K x cap, member-major); output Y (K*out x cap).
   using Buffer = std::vector<T, Eigen::aligned_allocator<T>>;
   std::vector<Buffer> zx_, h_, d_, dz_, rstd_;
@@ -165,6 +166,11 @@ class Network {
   std::vector<Buffer> scratch_;
   Index scratch_cols_ = 0;
   void size_scratch(int workers);
+  // Per pool worker, with LayerNorm: one (max hidden width x chunk) block for dL/dh of the
+  // (member, chunk, layer) in progress in the backward (d_ is used only without LayerNorm).
+  std::vector<Buffer> bwd_scratch_;
+  Index bwd_scratch_cols_ = 0;
+  void size_bwd_scratch(int workers);
 
   // State of the current call.
   View<const T> x_{};     // the forward input as kept for backward (x_copy_)
