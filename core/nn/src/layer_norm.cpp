@@ -66,8 +66,8 @@ inline void columns_rstd(const T* const* z, Index n, T eps, T* mean, T* rstd) no
 }
 
 // xhat = (z - mean) * rstd (may overwrite z); y = gain * xhat + bias, then tanh when kTanh.
-template <class T, bool kTanh>
 // pfw (may be null): a column to prefetch for writing along the way (the output column G ahead).
+template <class T, bool kTanh>
 inline void normalise_column(const T* z, const T* gain, const T* bias, Index n, T mean, T r,
                              T* xhat, T* y, const T* pfw) noexcept {
   using S = Simd<T>;
@@ -105,7 +105,8 @@ inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps
     for (int g = 0; g < G; ++g) z[g] = Z.col(j + g);
     columns_rstd<T, G>(z, Z.rows, eps, mean, r);
     // The next group's output columns are prefetched for writing while this group is normalised:
-    // the kept activations are megabytes, so H's lines come from L3 (1.5 % of the critic step).
+    // the kept activations are megabytes, so H's lines come from L3 (with the backward's prefetch:
+    // 1.4 % of the critic step, docs/performance.md).
     const bool pf = j + 2 * G <= Z.cols;
     for (int g = 0; g < G; ++g) {
       rstd[j + g] = r[g];
