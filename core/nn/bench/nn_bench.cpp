@@ -291,7 +291,7 @@ void BM_PeakFma(benchmark::State& state) {
 
 // The fused LayerNorm + tanh passes on one column chunk of one member (256 x 32, in the cache):
 // the compute floor of the passes that the critic step runs on 5 x 512 (forward) and 5 x 256
-// (backward) such columns per hidden layer. Counter: ns per 16-float vector.
+// (backward) such columns per hidden layer. Counter s/vector: seconds per 16-float vector.
 void BM_LayerNormTanh(benchmark::State& state) {
   const bool backward = state.range(0) != 0;
   const nn::Index n = kHidden, cols = 32;

@@ -210,9 +210,7 @@ View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep,
   // Chunks [0, n_keep) keep their activations.
   const Index n_keep = keep < 0 ? n_chunks : std::min(n_chunks, (keep + chunk - 1) / chunk);
   kept_cols_ = std::min(X.cols, n_keep * chunk);
-  if (n_keep < n_chunks &&
-      (static_cast<Index>(scratch_.size()) < pool_size(pool) || scratch_cols_ != chunk))
-    size_scratch(pool_size(pool));
+  if (n_keep < n_chunks) ensure_scratch(fwd_scratch_, pool_size(pool), 2);
   // (member, column chunk) tasks, each worker taking its tasks (chunk_plan(): its share of the
   // members, or every nw-th chunk) member by member: the member's weights stay in that core's L2
   // cache over its chunks (all members' do not fit), and the backward, which uses the same split,
@@ -234,12 +232,13 @@ View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep,
 }
 
 template <class T>
-void Network<T>::size_scratch(int workers) {
+void Network<T>::ensure_scratch(Scratch& s, int workers, Index blocks) {
+  if (static_cast<Index>(s.per_worker.size()) >= workers && s.cols == chunk_) return;
   Index rows = 0;
   for (Index l = 0; l + 1 < L_; ++l) rows = std::max(rows, out_[static_cast<std::size_t>(l)]);
-  scratch_.resize(static_cast<std::size_t>(workers));
-  for (auto& b : scratch_) b.assign(static_cast<std::size_t>(2 * rows * chunk_), T(0));
-  scratch_cols_ = chunk_;
+  s.per_worker.resize(static_cast<std::size_t>(workers));
+  for (auto& b : s.per_worker) b.assign(static_cast<std::size_t>(blocks * rows * chunk_), T(0));
+  s.cols = chunk_;
 }
 
 template <class T>
@@ -250,8 +249,8 @@ void Network<T>::forward_member_chunk(int worker, Index k, Index j0, Index nc, b
   // h go. Kept columns: the workspaces. Scratch columns: block A holds z, block B h (z of layer
   // l + 1 may overwrite z of layer l, h of layer l + 1 the h of layer l: the product between them
   // reads only h of layer l); without LayerNorm h alternates between the blocks.
-  T* scratch = keep ? nullptr : scratch_[static_cast<std::size_t>(worker)].data();
-  const Index half = keep ? 0 : static_cast<Index>(scratch_[0].size()) / 2;
+  T* scratch = keep ? nullptr : fwd_scratch_.per_worker[static_cast<std::size_t>(worker)].data();
+  const Index half = keep ? 0 : static_cast<Index>(fwd_scratch_.per_worker[0].size()) / 2;
   auto z_of = [&](Index l, Index k) -> View<T> {
     if (keep)
       return act(ln ? zx_[static_cast<std::size_t>(l)] : h_[static_cast<std::size_t>(l)], l, k, j0,
@@ -320,9 +319,7 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
   // 1. The transposed weights W^T for the deltas are made by each worker for itself on first use
   //    (wt()): shared copies written by one core and read by the other measured 3x slower.
   if (static_cast<Index>(wt_.size()) < pool_size(pool)) size_wt(pool_size(pool));
-  if (spec_.layer_norm && L_ > 1 &&
-      (static_cast<Index>(bwd_scratch_.size()) < pool_size(pool) || bwd_scratch_cols_ != chunk_))
-    size_bwd_scratch(pool_size(pool));
+  if (spec_.layer_norm && L_ > 1) ensure_scratch(bwd_scratch_, pool_size(pool), 1);
   ++call_;
   // 2. Deltas of every layer, by (member, column chunk), with the forward's split (the same owners
   //    when the backward covers all kept chunks, as the critic step's does: the activations are in
@@ -405,15 +402,6 @@ const std::vector<Index>& Network<T>::row_plan(int nw) {
 }
 
 template <class T>
-void Network<T>::size_bwd_scratch(int workers) {
-  Index rows = 0;
-  for (Index l = 0; l + 1 < L_; ++l) rows = std::max(rows, out_[static_cast<std::size_t>(l)]);
-  bwd_scratch_.resize(static_cast<std::size_t>(workers));
-  for (auto& b : bwd_scratch_) b.assign(static_cast<std::size_t>(rows * chunk_), T(0));
-  bwd_scratch_cols_ = chunk_;
-}
-
-template <class T>
 void Network<T>::size_wt(int workers) {
   wt_.resize(static_cast<std::size_t>(workers));
   for (auto& b : wt_) b.assign(static_cast<std::size_t>(wt_off_.back()), T(0));
@@ -460,7 +448,7 @@ void Network<T>::backward_member_chunk(int worker, Index k, Index j0, Index nc) 
       // LayerNorm backward turns it into dz at once), otherwise the kept dz.
       const Index o = out_[i - 1];
       const View<T> dh =
-          ln ? View<T>{bwd_scratch_[static_cast<std::size_t>(worker)].data(), o, nc, o}
+          ln ? View<T>{bwd_scratch_.per_worker[static_cast<std::size_t>(worker)].data(), o, nc, o}
              : act(d_[i - 1], l - 1, k, j0, nc);
       gemm::nn(in_[i], nc, out_[i], wt(worker, l, k), in_[i], dz.data, dz.ld, dh.data, dh.ld,
                gemm::Init::zero);

@@ -161,16 +161,17 @@ class Network {
   std::vector<Index> wt_off_;  // offset of layer l's blocks in a worker's buffer
   std::vector<std::uint64_t> wt_done_;
   std::uint64_t call_ = 0;
-  // Per pool worker: two (max hidden width x chunk) scratch blocks for the columns of a forward
-  // that keep no activations (z/xhat and h of the member and layer in progress).
-  std::vector<Buffer> scratch_;
-  Index scratch_cols_ = 0;
-  void size_scratch(int workers);
-  // Per pool worker, with LayerNorm: one (max hidden width x chunk) block for dL/dh of the
+  // Per pool worker, blocks of (max hidden width x chunk) values that stay in that core's cache:
+  // fwd_scratch_ two (z/xhat and h of the member and layer in progress) for the columns of a
+  // forward that keep no activations; bwd_scratch_ one, with LayerNorm, for dL/dh of the
   // (member, chunk, layer) in progress in the backward (d_ is used only without LayerNorm).
-  std::vector<Buffer> bwd_scratch_;
-  Index bwd_scratch_cols_ = 0;
-  void size_bwd_scratch(int workers);
+  // ensure_scratch() sizes them when there are fewer than `workers` or the chunk width changed.
+  struct Scratch {
+    std::vector<Buffer> per_worker;
+    Index cols = 0;  // the chunk width they were sized for
+  };
+  Scratch fwd_scratch_, bwd_scratch_;
+  void ensure_scratch(Scratch& s, int workers, Index blocks);
 
   // State of the current call.
   View<const T> x_{};     // the forward input as kept for backward (x_copy_)
