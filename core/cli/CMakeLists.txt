@@ -1,7 +1,7 @@
 # The `onsac` executable: one file per subcommand, registered in main.cpp.
 add_executable(onsac main.cpp cmd_plugins.cpp cmd_train.cpp cmd_rollout.cpp cmd_bench_env.cpp
   cmd_bench_nn.cpp
-  run_setup.cpp algorithms.cpp cmd_robustness.cpp cmd_sweep.cpp cmd_report.cpp)
+  run_setup.cpp algorithms.cpp cmd_robustness.cpp cmd_sweep.cpp cmd_report.cpp cmd_config.cpp)
 target_compile_definitions(onsac PRIVATE ONSAC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(onsac PRIVATE
   onsac::plugin_host onsac::common onsac::config onsac::env onsac::train

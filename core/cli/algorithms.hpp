@@ -1,10 +1,12 @@
 // The table of training algorithms: `algorithm = "<name>"` in a config selects one.
 #pragma once
 
+#include <onsac/config/binding.hpp>
 #include <onsac/train/algorithm.hpp>
 
 #include <span>
 #include <string_view>
+#include <vector>
 
 namespace onsac::cli {
 
@@ -12,6 +14,7 @@ struct AlgorithmEntry {
   std::string_view name;
   std::string_view description;
   train::AlgorithmFactory factory;
+  std::vector<config::KeyDoc> (*agent_keys)();  // its [agent] keys (`onsac config --describe`)
 };
 
 std::span<const AlgorithmEntry> algorithms();

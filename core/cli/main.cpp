@@ -17,6 +17,7 @@ void register_bench(CLI::App& app, Action& action);
 void register_robustness(CLI::App& app, Action& action);
 void register_sweep(CLI::App& app, Action& action);
 void register_report(CLI::App& app, Action& action);
+void register_config(CLI::App& app, Action& action);
 }  // namespace onsac::cli
 
 int main(int argc, char** argv) {
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   onsac::cli::register_robustness(app, action);
   onsac::cli::register_sweep(app, action);
   onsac::cli::register_report(app, action);
+  onsac::cli::register_config(app, action);
 
   try {
     app.parse(argc, argv);

@@ -26,3 +26,18 @@ onsac_add_gtest(onsac_bench_cli_test SOURCES bench_command_test.cpp
   LIBRARIES nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(onsac_bench_cli_test onsac onsac_physics_mujoco onsac_optim_adam onsac_optim_rmsprop)
 target_compile_definitions(onsac_bench_cli_test PRIVATE ONSAC_EXE="$<TARGET_FILE:onsac>")
+
+# `onsac config --describe` and docs/config-reference.md (its output with every plugin built).
+onsac_add_gtest(onsac_config_cli_test SOURCES config_command_test.cpp LABELS integration)
+add_dependencies(onsac_config_cli_test onsac)
+set(_onsac_all_plugins 1)
+foreach(plugin onsac_physics_mujoco onsac_physics_bullet onsac_physics_ode onsac_optim_adam
+        onsac_optim_rmsprop onsac_optim_sgd)
+  if(TARGET ${plugin})
+    add_dependencies(onsac_config_cli_test ${plugin})
+  else()
+    set(_onsac_all_plugins 0)
+  endif()
+endforeach()
+target_compile_definitions(onsac_config_cli_test PRIVATE ONSAC_EXE="$<TARGET_FILE:onsac>"
+  ONSAC_ALL_PLUGINS_BUILT=${_onsac_all_plugins})

@@ -1,0 +1,80 @@
+// `onsac config --describe` through the real executable: it lists the keys the strict reader
+// accepts (from the same declarations), refuses bad options with a usage error, and
+// docs/config-reference.md is its current output.
+#include "run_command.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using onsac::test::run_command;
+
+const fs::path kSource = std::getenv("ONSAC_SOURCE_DIR") ? std::getenv("ONSAC_SOURCE_DIR") : ".";
+
+std::string onsac(const std::string& args) { return std::string(ONSAC_EXE) + " " + args; }
+
+TEST(ConfigCommand, DescribesEverySectionWithTypesDefaultsAndChecks) {
+  const auto r = run_command(onsac("config --describe"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* expected :
+       {"## [train]", "train.total_steps", "## [agent] with algorithm = \"onsac\"",
+        "agent.gamma                        float              = 0.995",
+        "    discount factor ([0, 1))", "agent.critic_target", "one of \"self\", \"min\", \"mean\"",
+        "## [agent] with algorithm = \"ppo\"", "agent.clip_coef",
+        "## [env.task] with id = \"Hopper-v5\"", "env.task.healthy_z_range",
+        "## [env.engine] with env.plugin = \"mujoco\"", "env.engine.integrator",
+        "## [optimizer.<role>] with plugin = \"adam\"", "optimizer.<role>.learning_rate",
+        "run.seed", "plugins.path"})
+    EXPECT_NE(r.output.find(expected), std::string::npos) << "missing: " << expected;
+}
+
+TEST(ConfigCommand, NarrowsToOneAlgorithmAndOneTask) {
+  const auto r =
+      run_command(onsac("config --describe --algorithm ppo --task Hopper-v5 --no-plugins"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("agent.gae_lambda"), std::string::npos);
+  EXPECT_EQ(r.output.find("agent.critic_target"), std::string::npos);  // ON-SAC's
+  EXPECT_NE(r.output.find("id = \"Hopper-v5\""), std::string::npos);
+  EXPECT_EQ(r.output.find("id = \"Ant-v5\""), std::string::npos);
+  EXPECT_EQ(r.output.find("[env.engine] with"), std::string::npos);
+}
+
+TEST(ConfigCommand, BadOptionsAreUsageErrorsNamingTheFix) {
+  auto r = run_command(onsac("config"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--describe"), std::string::npos) << r.output;
+  r = run_command(onsac("config --describe --algorithm sac"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("known: onsac"), std::string::npos) << r.output;
+  r = run_command(onsac("config --describe --task Hoper-v5"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("Hopper-v5"), std::string::npos) << r.output;
+}
+
+// The committed reference is the command's output (with every plugin of the project built).
+TEST(ConfigCommand, ReferenceDocIsCurrent) {
+#if !ONSAC_ALL_PLUGINS_BUILT
+  GTEST_SKIP() << "not every plugin of the project is built: the reference lists them all";
+#endif
+  if (std::getenv("ONSAC_PLUGIN_PATH"))
+    GTEST_SKIP() << "ONSAC_PLUGIN_PATH adds plugins to the listing";
+  const fs::path doc = kSource / "docs" / "config-reference.md";
+  std::ifstream in(doc);
+  ASSERT_TRUE(in) << "cannot read " << doc;
+  std::stringstream committed;
+  committed << in.rdbuf();
+  const auto r = run_command(onsac("config --describe"));  // (prints nothing on stderr)
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(r.output == committed.str())
+      << doc << " is out of date: regenerate it with build/bin/onsac config --describe > "
+      << "docs/config-reference.md";
+}
+
+}  // namespace
