@@ -11,8 +11,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -25,7 +28,7 @@ namespace {
 struct TrainOptions {
   std::string config;
   std::vector<std::string> overrides;
-  std::optional<std::uint64_t> seed;
+  std::optional<std::string> seed;
   std::string out;
   std::string resume;
   bool force = false;
@@ -45,14 +48,44 @@ int run_train(const TrainOptions& o) {
   }
   const fs::path config_file =
       resume ? fs::path(o.resume) / kResolvedConfigFile : fs::path(o.config);
-  if (resume && !fs::exists(fs::path(o.resume) / train::Trainer::kCheckpointFile)) {
-    std::fprintf(stderr, "onsac train: %s has no %s to resume from\n", o.resume.c_str(),
-                 train::Trainer::kCheckpointFile);
-    return kRunFailure;
+  if (resume) {
+    const fs::path dir(o.resume);
+    if (!fs::is_directory(dir)) {
+      std::fprintf(
+          stderr, "onsac train: --resume %s: %s\n", o.resume.c_str(),
+          fs::exists(dir) ? "is not a directory (give the run directory)" : "no such directory");
+      return kUsageError;
+    }
+    if (!fs::exists(dir / train::Trainer::kCheckpointFile)) {
+      if (fs::exists(config_file)) {
+        std::fprintf(stderr,
+                     "onsac train: %s holds no %s yet (the run stopped before its first "
+                     "checkpoint); start it again with: onsac train --config %s --out %s "
+                     "--force\n",
+                     o.resume.c_str(), train::Trainer::kCheckpointFile,
+                     config_file.string().c_str(), o.resume.c_str());
+      } else {
+        std::fprintf(stderr, "onsac train: %s is not a run directory (no %s, no %s)\n",
+                     o.resume.c_str(), train::Trainer::kCheckpointFile, kResolvedConfigFile);
+      }
+      return kUsageError;
+    }
   }
 
   std::vector<std::string> overrides = o.overrides;
-  if (o.seed) overrides.push_back("run.seed=" + std::to_string(*o.seed));
+  if (o.seed) {
+    // Parsed here: CLI11 would wrap a negative number into an unsigned one.
+    const std::string& s = *o.seed;
+    std::uint64_t seed = 0;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), seed);
+    if (s.empty() || ec != std::errc() || end != s.data() + s.size() ||
+        seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      std::fprintf(stderr, "onsac train: --seed %s is not a seed; give an integer from 0 to %lld\n",
+                   s.c_str(), static_cast<long long>(std::numeric_limits<std::int64_t>::max()));
+      return kUsageError;
+    }
+    overrides.push_back("run.seed=" + std::to_string(seed));
+  }
   if (!o.out.empty()) overrides.push_back("run.out=" + toml_string(o.out));
 
   // A ConfigError (file, line, key, fix) propagates to main(), which exits with 2.
@@ -66,8 +99,18 @@ int run_train(const TrainOptions& o) {
                    job->run_dir.string().c_str(), job->run_dir.string().c_str());
       return kUsageError;
     }
-    write_resolved_config(*job);
+    try {
+      write_resolved_config(*job);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr,
+                   "onsac train: cannot write the run directory %s (run.out, or --out): %s; "
+                   "choose a writable directory\n",
+                   job->run_dir.string().c_str(), e.what());
+      return kUsageError;
+    }
   }
+  for (const std::string& w : budget_warnings(*job))
+    std::fprintf(stderr, "onsac train: warning: %s\n", w.c_str());
   std::fprintf(stderr, "onsac train: %s on %s, seed %llu, run directory %s\n",
                job->algorithm.c_str(), job->task_id.c_str(),
                static_cast<unsigned long long>(job->seed), job->run_dir.string().c_str());

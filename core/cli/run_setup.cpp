@@ -176,6 +176,31 @@ void write_resolved_config(const Job& job) {
   train::write_file_atomically(job.run_dir / kResolvedConfigFile, text);
 }
 
+std::vector<std::string> budget_warnings(const Job& job) {
+  std::vector<std::string> out;
+  const std::uint64_t total = job.schedule.total_steps;
+  const auto agent_int = [&](const char* key) -> std::int64_t {
+    return job.resolved["agent"][key].value_or(std::int64_t{0});
+  };
+  const std::string budget = "train.total_steps (" + std::to_string(total) + ")";
+  if (job.algorithm == "onsac") {
+    const std::int64_t after = agent_int("update_after");
+    if (after > 0 && static_cast<std::uint64_t>(after) >= total)
+      out.push_back("agent.update_after (" + std::to_string(after) + ") >= " + budget +
+                    ": no gradient step will run and the policy stays random; lower "
+                    "agent.update_after and agent.warmup_steps or raise train.total_steps");
+  } else if (job.algorithm == "ppo") {
+    const std::int64_t batch = agent_int("num_steps") * agent_int("num_envs");
+    if (batch > 0 && static_cast<std::uint64_t>(batch) > total)
+      out.push_back("agent.num_steps x agent.num_envs (" + std::to_string(batch) + ") > " + budget +
+                    ": not one rollout completes, so PPO never updates");
+  }
+  if (job.schedule.eval_interval > total)
+    out.push_back("train.eval_interval (" + std::to_string(job.schedule.eval_interval) + ") > " +
+                  budget + ": no evaluation will run");
+  return out;
+}
+
 void finish_run(const Job& job) {
   // summary.json from the last rows of metrics.csv.
   std::ifstream in(job.run_dir / "metrics.csv");

@@ -51,6 +51,9 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
 
 // Creates the run directory and writes config.toml atomically.
 void write_resolved_config(const Job& job);
+// Budgets that make the run pointless, as warnings: the agent's first update or the first
+// evaluation lies beyond train.total_steps.
+std::vector<std::string> budget_warnings(const Job& job);
 // summary.json and learning_curve.png.
 void finish_run(const Job& job);
 

@@ -178,11 +178,69 @@ episodes_per_iteration = 20
 
 TEST(TrainCommand, ResumeRefusesChangesAndMissingCheckpoints) {
   const auto dir = scratch("resume_errors");
-  const auto r = run_command(quoted(kOnsac) + " train --resume " + quoted((dir / "none").string()));
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  const auto s = run_command(quoted(kOnsac) + " train --resume " + quoted(dir.string()) +
-                             " --set train.total_steps=5");
-  EXPECT_EQ(s.exit_code, 2) << s.output;
+  const auto resume = [&](const fs::path& d, const std::string& extra = "") {
+    return run_command(quoted(kOnsac) + " train --resume " + quoted(d.string()) + extra);
+  };
+  // Nothing runs in any of these: usage errors (2), each naming what is wrong.
+  auto r = resume(dir / "none");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no such directory"), std::string::npos) << r.output;
+  r = resume(dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("is not a run directory"), std::string::npos) << r.output;
+  // A run killed before its first checkpoint: the command that starts it again.
+  fs::create_directories(dir / "early");
+  std::ofstream(dir / "early" / "config.toml") << kRandomJob;
+  r = resume(dir / "early");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
+  r = resume(dir, " --set train.total_steps=5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
+TEST(TrainCommand, BadSeedsAndUnwritableRunDirectoriesAreUsageErrors) {
+  const auto dir = scratch("seed_out");
+  const auto cfg = write_config(dir, kRandomJob);
+  for (const char* seed : {"-1", "12x", "9223372036854775808"}) {
+    const auto r = run_command(train(cfg, dir / "run", std::string("--seed ") + seed));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("is not a seed; give an integer from 0 to 9223372036854775807"),
+              std::string::npos)
+        << r.output;
+  }
+  // A run directory under a regular file cannot be created.
+  const auto r = run_command(train(cfg, cfg / "run"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot write the run directory"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("choose a writable directory"), std::string::npos) << r.output;
+}
+
+TEST(TrainCommand, WarnsWhenTheBudgetEndsBeforeTheFirstUpdateOrEvaluation) {
+  const auto dir = scratch("budget");
+  const auto cfg = write_config(dir, R"(algorithm = "onsac"
+[env]
+task = "InvertedPendulum-v5"
+[agent]
+threads = 1
+[train]
+total_steps = 200
+eval_interval = 500
+plot = false
+)");
+  const auto r = run_command(train(cfg, dir / "run"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: agent.update_after (10000) >= train.total_steps (200)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("warning: train.eval_interval (500) > train.total_steps (200)"),
+            std::string::npos)
+      << r.output;
+  // A budget that reaches both: no warning.
+  const auto ok = run_command(train(cfg, dir / "run2",
+                                    "--set agent.update_after=100 --set agent.warmup_steps=100 "
+                                    "--set agent.critic_updates=2 --set train.eval_interval=100"));
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_EQ(ok.output.find("warning:"), std::string::npos) << ok.output;
 }
 
 }  // namespace
