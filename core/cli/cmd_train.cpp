@@ -116,9 +116,18 @@ int run_train(const TrainOptions& o) {
                static_cast<unsigned long long>(job->seed), job->run_dir.string().c_str());
 
   train::Trainer trainer(job->schedule, job->seed, job->run_dir, *job->agent, job->make_eval_env);
+  // What a resume must find unchanged: everything but the schedule ([train], e.g. a larger
+  // total_steps) and where the run lives (run.out).
+  toml::table fixed = job->resolved;
+  fixed.erase("train");
+  if (auto* run = fixed["run"].as_table()) run->erase("out");
+  trainer.set_fixed_config(config::format_toml(fixed));
   try {
     const auto outcome = trainer.run(resume);
     if (outcome == train::RunOutcome::kInterrupted) return kRunFailure;
+  } catch (const train::ConfigChangedError& e) {
+    std::fprintf(stderr, "onsac train: %s\n", e.what());
+    return kUsageError;
   } catch (const train::NumericalError& e) {
     std::fprintf(stderr, "onsac train: stopped: %s\n", e.what());
     return kRunFailure;

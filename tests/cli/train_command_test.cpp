@@ -198,6 +198,40 @@ TEST(TrainCommand, ResumeRefusesChangesAndMissingCheckpoints) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
+// The checkpoint holds the configuration: a resume refuses an edited config.toml, naming the
+// key, except in [train] (a larger total_steps continues the run).
+TEST(TrainCommand, ResumeRefusesAnEditedConfigButExtendsTheBudget) {
+  const auto dir = scratch("resume_edit");
+  const auto cfg = write_config(dir, kRandomJob);
+  const fs::path run = dir / "run";
+  ASSERT_EQ(run_command(train(cfg, run)).exit_code, 0);
+  const auto edit = [&](const std::string& from, const std::string& to) {
+    std::ifstream in(run / "config.toml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    std::ofstream(run / "config.toml") << text;
+  };
+  const auto resume = [&] {
+    return run_command(quoted(kOnsac) + " train --resume " + quoted(run.string()));
+  };
+  edit("reset_noise_scale = 0.005", "reset_noise_scale = 0.1");
+  auto r = resume();
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("checkpoint: env.task.reset_noise_scale = 0.005"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("now:        env.task.reset_noise_scale = 0.1"), std::string::npos)
+      << r.output;
+  edit("reset_noise_scale = 0.1", "reset_noise_scale = 0.005");
+  edit("total_steps = 10000", "total_steps = 12000");
+  r = resume();
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("done: 12"), std::string::npos) << r.output;
+}
+
 TEST(TrainCommand, BadSeedsAndUnwritableRunDirectoriesAreUsageErrors) {
   const auto dir = scratch("seed_out");
   const auto cfg = write_config(dir, kRandomJob);

@@ -2,6 +2,7 @@
 #include <onsac/train/progress.hpp>
 #include <onsac/train/trainer.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -87,8 +88,40 @@ void Trainer::write_checkpoint() const {
   c.put_value<std::uint64_t>("trainer/env_steps", algo_.env_steps());
   c.put_value<double>("trainer/last_eval_return", last_eval_return_);
   c.put_value<double>("time/wall_time", wall_time_);  // the one section that differs across runs
+  if (!fixed_config_.empty()) c.put("run/config", std::as_bytes(std::span(fixed_config_)));
   algo_.save(c);
   c.write(dir_ / kCheckpointFile);
+}
+
+void Trainer::check_config(const Checkpoint& c) const {
+  const auto bytes = c.get("run/config");
+  const std::string stored(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (stored == fixed_config_) return;
+  // Lines as full key paths ("agent.gamma = 0.995"): the text is TOML with one key per line.
+  const auto lines = [](const std::string& text) {
+    std::vector<std::string> v;
+    std::istringstream in(text);
+    std::string table;
+    for (std::string l; std::getline(in, l);) {
+      if (l.empty() || l[0] == '#') continue;
+      if (l[0] == '[') {
+        table = l.substr(1, l.find(']') - 1) + ".";
+        continue;
+      }
+      v.push_back(table + l);
+    }
+    return v;
+  };
+  const auto was = lines(stored), now = lines(fixed_config_);
+  std::string diff;
+  for (const auto& l : was)
+    if (std::find(now.begin(), now.end(), l) == now.end()) diff += "\n  checkpoint: " + l;
+  for (const auto& l : now)
+    if (std::find(was.begin(), was.end(), l) == was.end()) diff += "\n  now:        " + l;
+  throw ConfigChangedError(
+      "the configuration of " + dir_.string() +
+      " changed since its checkpoint was written (only [train] may change on --resume):" + diff +
+      "\nrestore those values, or start a new run with --config");
 }
 
 void Trainer::evaluate_into(std::vector<double>& row, std::size_t first) {
@@ -121,6 +154,7 @@ RunOutcome Trainer::run(bool resume) {
   std::int64_t resume_counter = -1;
   if (resume) {
     const Checkpoint c = Checkpoint::read(dir_ / kCheckpointFile);
+    if (!fixed_config_.empty() && c.has("run/config")) check_config(c);
     iteration_ = c.get_value<std::uint64_t>("trainer/iteration");
     next_eval_ = c.get_value<std::uint64_t>("trainer/next_eval");
     next_checkpoint_ = c.get_value<std::uint64_t>("trainer/next_checkpoint");

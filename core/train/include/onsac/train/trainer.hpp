@@ -49,6 +49,12 @@ EvalResult evaluate(Policy& policy, env::Env& env, int episodes, bool determinis
 
 enum class RunOutcome { kCompleted, kInterrupted };
 
+// A resumed run's configuration differs from the one its checkpoint was written with.
+class ConfigChangedError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class Trainer {
  public:
   using EnvFactory = std::function<std::unique_ptr<env::Env>()>;
@@ -65,10 +71,16 @@ class Trainer {
   // The metrics columns, in file order.
   std::vector<std::string> columns() const;
 
+  // The run's configuration as text (what must not change when it resumes): stored in every
+  // checkpoint; run(true) throws ConfigChangedError, naming the lines, when it differs from the
+  // stored one. Empty (the default): neither stored nor checked.
+  void set_fixed_config(std::string text) { fixed_config_ = std::move(text); }
+
   static constexpr const char* kCheckpointFile = "checkpoint.bin";
 
  private:
   void write_checkpoint() const;
+  void check_config(const Checkpoint& c) const;
   void evaluate_into(std::vector<double>& row, std::size_t first_eval_column);
 
   TrainSection schedule_;
@@ -76,6 +88,7 @@ class Trainer {
   std::filesystem::path dir_;
   Algorithm& algo_;
   EnvFactory make_eval_env_;
+  std::string fixed_config_;
   std::unique_ptr<env::Env> eval_env_;
   std::uint64_t iteration_ = 0, next_eval_ = 0, next_checkpoint_ = 0, evaluations_ = 0;
   double wall_time_ = 0;  // seconds of training, summed over resumed segments
