@@ -2,6 +2,7 @@
 #include <onsac/config/document.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -21,16 +22,74 @@ std::string_view trim(std::string_view s) {
   return s.substr(b, e - b + 1);
 }
 
-Diagnostic parse_diagnostic(const toml::parse_error& e, std::string_view name) {
+std::size_t assignment_sign(std::string_view s);
+
+// A syntax error, with the key of its line (when the line is a `key = value`) and a hint: the
+// usual fix for a bare word as a value, otherwise the line as written.
+Diagnostic parse_diagnostic(const toml::parse_error& e, std::string_view text,
+                            std::string_view name) {
   SourceLocation where = location_of(e.source(), name);
-  return Diagnostic{std::move(where), {}, std::string(e.description()), {}};
+  std::string_view line;
+  {
+    std::size_t start = 0;
+    for (std::size_t n = 1; n < e.source().begin.line && start != std::string_view::npos; ++n) {
+      start = text.find('\n', start);
+      if (start != std::string_view::npos) ++start;
+    }
+    if (start != std::string_view::npos && start <= text.size()) {
+      line = text.substr(start);
+      line = line.substr(0, line.find('\n'));
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    }
+  }
+  std::string key, hint;
+  const std::string_view stripped = trim(line);
+  // Only when the error lies in the value of this line's key (an error at the start of a line is
+  // often the previous line's unfinished value).
+  const std::size_t raw_eq = assignment_sign(line);
+  const std::size_t eq = stripped.empty() || stripped.front() == '[' || stripped.front() == '#' ||
+                                 raw_eq == std::string_view::npos ||
+                                 e.source().begin.column <= raw_eq + 1
+                             ? std::string_view::npos
+                             : assignment_sign(stripped);
+  if (eq != std::string_view::npos) {
+    // The table the line is in: the last [header] above it.
+    std::string table;
+    for (std::size_t pos = 0; pos < text.size() && text.data() + pos < line.data();) {
+      const std::size_t end = std::min(text.find('\n', pos), text.size());
+      const std::string_view l = trim(text.substr(pos, end - pos));
+      if (l.size() > 2 && l.front() == '[') {
+        const std::string_view inner = trim(l.substr(l[1] == '[' ? 2 : 1, l.find(']') - 1));
+        table = std::string(inner.substr(0, inner.find(']')));
+      }
+      pos = end + 1;
+    }
+    key = std::string(trim(stripped.substr(0, eq)));
+    if (!table.empty()) key = table + "." + key;
+    std::string_view value = trim(stripped.substr(eq + 1));
+    if (const auto hash = value.find(" #"); hash != std::string_view::npos)
+      value = trim(value.substr(0, hash));
+    const bool bare_word = !value.empty() && std::all_of(value.begin(), value.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+    });
+    const bool number_like =
+        !value.empty() &&
+        (std::isdigit(static_cast<unsigned char>(value[0])) || value[0] == '-' || value[0] == '.');
+    if (bare_word && !number_like)
+      hint = "strings need quotes: " + std::string(trim(stripped.substr(0, eq))) + " = \"" +
+             std::string(value) + "\"";
+  }
+  if (hint.empty() && (!key.empty() || (!stripped.empty() && stripped.front() == '[')))
+    hint = "the line reads: " + std::string(stripped);
+  return Diagnostic{std::move(where), std::move(key), std::string(e.description()),
+                    std::move(hint)};
 }
 
 std::shared_ptr<toml::table> parse_text(std::string_view text, const std::string& name) {
   try {
     return std::make_shared<toml::table>(toml::parse(text, std::string_view(name)));
   } catch (const toml::parse_error& e) {
-    throw ConfigError(parse_diagnostic(e, name));
+    throw ConfigError(parse_diagnostic(e, text, name));
   }
 }
 

@@ -45,6 +45,26 @@ TEST(Document, ParseErrorHasItsPosition) {
       << dup.diagnostics()[0].message;
 }
 
+TEST(Document, SyntaxErrorsNameTheKeyAndTheUsualFix) {
+  // A bare word as a value: the key (with its table) and the quoted form.
+  auto e = error_of([] { (void)Document::parse("[env]\nplugin = mujoco\n", "q.toml"); });
+  ASSERT_EQ(e.diagnostics().size(), 1u);
+  EXPECT_EQ(e.diagnostics()[0].key, "env.plugin");
+  EXPECT_EQ(e.diagnostics()[0].where.line, 2u);
+  EXPECT_EQ(e.diagnostics()[0].hint, "strings need quotes: plugin = \"mujoco\"");
+  e = error_of([] { (void)Document::parse("x = 1\n[[a.b]]\n  c = d # note\n", "q.toml"); });
+  EXPECT_EQ(e.diagnostics()[0].key, "a.b.c");
+  EXPECT_EQ(e.diagnostics()[0].hint, "strings need quotes: c = \"d\"");
+  // Another malformed value: the key and the line as written.
+  e = error_of([] { (void)Document::parse("[agent]\ncritic_updates = = 2000\n", "q.toml"); });
+  EXPECT_EQ(e.diagnostics()[0].key, "agent.critic_updates");
+  EXPECT_EQ(e.diagnostics()[0].hint, "the line reads: critic_updates = = 2000");
+  // A broken header: no key, the line.
+  e = error_of([] { (void)Document::parse("a = 1\n[agent\n", "q.toml"); });
+  EXPECT_TRUE(e.diagnostics()[0].key.empty());
+  EXPECT_EQ(e.diagnostics()[0].hint, "the line reads: [agent");
+}
+
 TEST(Document, LoadsFilesAndReportsTheirErrors) {
   const std::filesystem::path file = data_dir() / "misspelled.toml";
   auto doc = Document::load(file);
