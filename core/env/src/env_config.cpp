@@ -4,6 +4,7 @@
 #include <onsac/env/resources.hpp>
 
 #include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -102,6 +103,7 @@ EnvConfig read_env_config(const config::Document& doc) {
   EnvConfig out;
   const toml::node* task_node = root.env.get("task");
   config::SourceLocation task_where = root.env.location();
+  config::SourceLocation xml_where = root.env.location();
   if (task_node && task_node->is_table()) {
     const auto env = config::bind<EnvTable<RawTable>>(root.env);
     out.plugin = env.plugin.value;
@@ -111,6 +113,7 @@ EnvConfig read_env_config(const config::Document& doc) {
     const auto head = config::bind<TaskHead>(env.task);
     out.task = task_params(head.id);
     task_where = env.task.location();
+    xml_where = env.task.location_of("xml_file");
     std::visit(
         [&](auto& p) {
           WithId<std::remove_cvref_t<decltype(p)>> t{{}, &p};
@@ -135,6 +138,20 @@ EnvConfig read_env_config(const config::Document& doc) {
     out.model = model_path(out.task, doc.base_directory());
   } catch (const std::runtime_error& e) {
     throw config::ConfigError(Diagnostic{task_where, "env.task", e.what(), {}});
+  }
+  // A model file of the user's: checked here, so that the error points at the key (the plugin
+  // would report it as a failure to create its object).
+  const bool own_model = std::visit([](const auto& p) { return p.xml_file.has_value(); }, out.task);
+  if (own_model) {
+    std::error_code ec;
+    const auto status = std::filesystem::status(out.model, ec);
+    if (!std::filesystem::is_regular_file(status))
+      throw config::ConfigError(Diagnostic{
+          xml_where, "env.task.xml_file",
+          "the model file " + out.model.string() +
+              (std::filesystem::exists(status) ? " is not a regular file" : " does not exist"),
+          "a relative xml_file is relative to the config file's folder; leave it out for the "
+          "project's own model"});
   }
   return out;
 }

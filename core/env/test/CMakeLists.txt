@@ -12,3 +12,9 @@ onsac_add_gtest(onsac_env_perturbation_test
   LIBRARIES onsac::env onsac::physics_mujoco_impl
   LABELS unit)
 target_include_directories(onsac_env_perturbation_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# read_env_config: the user's model file (xml_file) and its errors.
+onsac_add_gtest(onsac_env_config_test
+  SOURCES env_config_test.cpp
+  LIBRARIES onsac::env
+  LABELS unit)
