@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libboost-dev libboost-filesystem-dev libtomlplusplus-dev
-  libcli11-dev libfmt-dev nlohmann-json3-dev libcereal-dev
+  libcli11-dev nlohmann-json3-dev
   libmujoco-dev libqhull-dev libbullet-dev libode-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-numpy
@@ -26,9 +26,9 @@ if ((${#missing[@]})); then
     command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
     SUDO="sudo"
   fi
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  # (env: sudo does not pass the caller's environment on)
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
 BUILD_DIR="${1:-build}"

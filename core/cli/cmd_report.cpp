@@ -76,7 +76,7 @@ void register_report(CLI::App& app, Action& action) {
       ->required();
   sub->add_option("--out", o->out, "Where the report goes (default DIR/report)");
   sub->add_option("--scores", o->scores,
-                  "Normalisation table (JSON; default share/onsac/scripts/scores.json)");
+                  "Normalisation table (TOML; default share/onsac/scripts/scores.toml)");
   sub->add_option("--bootstrap", o->bootstrap, "Bootstrap resamples")->check(CLI::PositiveNumber);
   sub->callback([o, &action] { action = [o] { return run_report(*o); }; });
 }

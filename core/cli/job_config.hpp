@@ -1,10 +1,11 @@
-// The top-level layout of a config file, shared by every subcommand (train, eval, rollout, ...).
+// The top-level layout of a config file, shared by the subcommands that read one (train, rollout,
+// bench, robustness, sweep).
 // Each section is bound by the component that owns it; here it is only routed:
 //
 //   algorithm = "onsac"          -> cli/algorithms.cpp picks the factory
 //   [run]                        -> config::RunSection (seed, name, out)
 //   [plugins]                    -> config::PluginsSection (extra plugin directories)
-//   [env]                        -> env::EnvSection (plugin, task, [env.task], [env.engine])
+//   [env]                        -> env::read_env_config (plugin, task, [env.task], [env.engine])
 //   [train]                      -> train::TrainSection (budget, evaluation, checkpoints)
 //   [agent]                      -> the algorithm's own struct (e.g. agents/onsac)
 //   [optimizer.<role>]           -> optimizer plugins, resolved against their parameter lists

@@ -76,7 +76,8 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   job->config = config::read<JobConfig>(job->doc);
   JobConfig& c = job->config;
 
-  // The sections are checked independently and every problem is reported at once.
+  // [train] and [env] are checked independently and their problems reported together (after the
+  // top level, which read<JobConfig> checked; [agent] and [optimizer.*] are checked after these).
   std::vector<config::Diagnostic> problems;
   const auto collect = [&](auto&& check) {
     try {

@@ -1,6 +1,7 @@
 # ctest script: install the SDK from the build tree into a scratch prefix, build the example plugin
 # as a separate CMake project against it, then let the already-built `onsac` find it through
-# ONSAC_PLUGIN_PATH and use it (`onsac plugins`, `onsac optim-check`). Nothing in the core is rebuilt.
+# ONSAC_PLUGIN_PATH and use it (`onsac plugins`, then a short `onsac train` whose [optimizer.actor] is
+# the example's signsgd). Nothing in the core is rebuilt.
 #   -DBUILD_DIR=<onsac build tree> -DSOURCE_DIR=<repo> -DWORK_DIR=<scratch> -DONSAC=<onsac exe>
 foreach(v BUILD_DIR SOURCE_DIR WORK_DIR ONSAC)
   if(NOT DEFINED ${v})

@@ -7,7 +7,7 @@
  * does the host call `create`, the first moment a C++ object crosses the boundary.
  *
  * Plugin authors do not fill this by hand: include <onsac/plugin_sdk.hpp> and use
- * ONSAC_DEFINE_PLUGIN. This header is plain C so that the handshake itself depends on nothing but
+ * ONSAC_PLUGIN (or ONSAC_PLUGIN_WITH_EXTENSIONS). This header is plain C so that the handshake itself depends on nothing but
  * the C ABI.
  */
 #ifndef ONSAC_PLUGIN_H_

@@ -1,7 +1,7 @@
 // The raw Bullet loop that `onsac bench env` times next to the env, in the same process: the same
 // model, frame skip, actions and reset states, driving the Bullet world directly (no
-// onsac::Physics boundary, no task code). Offered as the plugin extension "raw_step_benchmark/1"
-// (<onsac/extensions.h>).
+// onsac::Physics boundary, no task code). Offered as the plugin extensions "raw_step_benchmark/2"
+// (with the env's own request) and "raw_step_benchmark/1" (<onsac/extensions.h>).
 #pragma once
 
 #include "bullet_world.hpp"
