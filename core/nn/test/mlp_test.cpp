@@ -186,10 +186,19 @@ TEST(Mlp, GradModesOverwriteAccumulateSkip) {
   const std::vector<double> g(net.grads().begin(), net.grads().end());
   net.backward(C, nn::GradMode::accumulate);
   for (std::size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(net.grads()[i], 2 * g[i], 1e-12);
-  Matrix<double> dX(6, 8);
+  Matrix<double> dX(6, 8), dX_full(6, 8);
   net.backward(C, nn::GradMode::skip, dX);  // input gradient only
   for (std::size_t i = 0; i < g.size(); ++i) EXPECT_NEAR(net.grads()[i], 2 * g[i], 1e-12);
   EXPECT_GT(dX.cwiseAbs().maxCoeff(), 1e-6);
+  // ... the same input gradient as a backward that also writes the parameter gradients
+  // (finite-difference checked in ParameterAndInputGradientsMatchFiniteDifferences)
+  {
+    nn::Mlp<double> twin(spec);
+    twin.copy_params_from(net);
+    twin.forward(X);
+    twin.backward(C, nn::GradMode::overwrite, dX_full);
+    EXPECT_EQ(dX, dX_full);
+  }
   net.zero_grad();
   EXPECT_EQ(t::max_abs(net.grads()), 0.0);
   // Chunks of the batch accumulated = the whole batch.
@@ -270,7 +279,9 @@ TEST(Mlp, ParameterCopiesPolyakAndExternalStorage) {
   const Matrix<float> X = t::random_matrix<float>(4, 3, rng);
   EXPECT_EQ(Matrix<float>(ext.forward(X)), Matrix<float>(a.forward(X)));
   ext.backward(Matrix<float>::Ones(2, 3));
+  a.backward(Matrix<float>::Ones(2, 3));  // the same network, its own storage
   EXPECT_GT(t::max_abs(gs), 0.0);
+  EXPECT_TRUE(std::equal(gs.begin(), gs.end(), a.grads().begin()));
   EXPECT_THROW(nn::Mlp<float>(spec, std::span<float>(ps).first(3), gs), std::invalid_argument);
 }
 

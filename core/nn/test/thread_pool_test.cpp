@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <thread>
 #include <vector>
 
@@ -46,7 +47,10 @@ TEST(ThreadPool, WorkersReallyRunTasksInParallel) {
     int expected = -1;
     if (!first_worker.compare_exchange_strong(expected, w) && expected != w) distinct = true;
     arrived.fetch_add(1);
-    while (arrived.load() < 2) std::this_thread::yield();
+    // Bounded, so that a pool running the two tasks one after the other fails instead of hanging.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (arrived.load() < 2 && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::yield();
   };
   pool.parallel_for(2, f);
   EXPECT_EQ(arrived.load(), 2);

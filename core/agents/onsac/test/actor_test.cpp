@@ -154,20 +154,32 @@ TEST(TemperatureStep, AbsGrowsAlphaWhenEntropyIsBelowTarget) {
 }
 
 TEST(TemperatureStep, AbsIsClippedAtItsFloor) {
-  // Default target -dim(A): a fresh policy's entropy is above it, the step lowers x, the clip
-  // holds it at 1e-6.
-  auto a = make_agent(small_config(), "Hopper-v5");
+  // Default target -dim(A): a fresh policy's entropy is above it, so the step lowers x; from 1e-4
+  // the RMSProp step (about 1e-3) overshoots the floor, and the clip holds x at 1e-6.
+  auto a = make_agent(small_config("alpha_init = 1e-4\n"), "Hopper-v5");
   a->collect();
+  const float x0 = a->temperature_param();
+  ASSERT_EQ(x0, 1e-4f);
   a->actor_update();
-  ASSERT_GT(a->actor_batch().entropy, a->target_entropy());
+  const double H = a->actor_batch().entropy;
   EXPECT_DOUBLE_EQ(a->target_entropy(), -3.0);
-  EXPECT_EQ(a->temperature_param(), 1e-6f);
+  ASSERT_GT(H, a->target_entropy());
+  const float unclipped = rmsprop_first_step(x0, static_cast<float>(H - a->target_entropy()));
+  ASSERT_LT(unclipped, 1e-6f);               // the step did leave the range ...
+  EXPECT_EQ(a->temperature_param(), 1e-6f);  // ... and was clipped back
 }
 
 TEST(TemperatureStep, AbsIsClippedAtItsCeiling) {
-  auto a = make_agent(small_config("alpha_init = 1.0\ntarget_entropy = 10.0\n"), "Hopper-v5");
+  // Entropy below a target of 10: the step raises x past 1 from just under it.
+  auto a = make_agent(small_config("alpha_init = 0.9999\ntarget_entropy = 10.0\n"), "Hopper-v5");
   a->collect();
+  const float x0 = a->temperature_param();
+  ASSERT_EQ(x0, 0.9999f);
   a->actor_update();
+  const double H = a->actor_batch().entropy;
+  ASSERT_LT(H, 10.0);
+  const float unclipped = rmsprop_first_step(x0, static_cast<float>(H - 10.0));
+  ASSERT_GT(unclipped, 1.0f);
   EXPECT_EQ(a->temperature_param(), 1.0f);
 }
 

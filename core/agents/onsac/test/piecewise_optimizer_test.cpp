@@ -63,7 +63,9 @@ TEST(SplitSizes, EqualAlignedPiecesAndTheRest) {
     }
   }
   EXPECT_EQ(split_sizes(354565, 8).size(), 8u);
-  EXPECT_EQ(split_sizes(354565, 8)[0], 44336u);
+  // The Hopper critics (5 x 70913 parameters) in 8 pieces: ceil(354565 / 8) = 44321, rounded up to
+  // a multiple of 16 floats (whole cache lines) = 2771 x 16 = 44336.
+  EXPECT_EQ(split_sizes(354565, 8)[0], ((354565u + 7) / 8 + 15) / 16 * 16);
   EXPECT_THROW(split_sizes(10, 0), std::invalid_argument);
 }
 
