@@ -653,6 +653,7 @@ void OdePhysics::read_joints() {
 
 void OdePhysics::reset(const double* qpos, const double* qvel) noexcept {
   ensure_thread_data();
+  quickstep_seed_ = 0;
   if (pending_.mass != applied_.mass || pending_.friction != applied_.friction ||
       pending_.actuator != applied_.actuator) {
     const bool mass_changed = pending_.mass != applied_.mass;
@@ -777,7 +778,11 @@ void OdePhysics::ode_step() {
   }
   collide();
   if (quickstep_) {
+    static std::mutex rand_mutex;  // ODE's generator is one global, shared by every world
+    const std::lock_guard<std::mutex> lock(rand_mutex);
+    dRandSetSeed(quickstep_seed_);
     dWorldQuickStep(world_, h_);
+    quickstep_seed_ = dRandGetSeed();
   } else {
     dWorldStep(world_, h_);
   }

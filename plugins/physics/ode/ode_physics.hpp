@@ -170,6 +170,10 @@ class OdePhysics final : public Physics {
   std::vector<double> cfrc_ext_;                      // nbody x 6
   int last_contacts_ = 0;
   bool explicit_damping_ = false, solref_contacts_ = true, quickstep_ = false;
+  // dWorldQuickStep reorders its constraints with ODE's one global random generator: each world
+  // keeps its own state of it (restarted by reset()), so that a world's trajectory depends on
+  // nothing but its own steps (not on other worlds in the process, nor on what ran before).
+  unsigned long quickstep_seed_ = 0;
   bool impedance_limits_ = true, impedance_contacts_ = false;
   int friction_mode_ = 0;  // max, min, mean, product
 };

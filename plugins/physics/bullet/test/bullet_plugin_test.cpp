@@ -81,6 +81,26 @@ TEST(BulletPlugin, EveryTaskThroughThePluginMatchesTheLinkedGlue) {
   }
 }
 
+// The observation after 25 steps of a fixed action sequence from the noise-free reset state, with
+// these [env.engine] lines: shows that an engine parameter reaches the simulation.
+std::vector<double> rollout_with(const std::string& engine_lines) {
+  setenv("ONSAC_DATA_DIR", source_dir().c_str(), 1);
+  const auto cfg = onsac::env::read_env_config(onsac::config::Document::parse(
+      "[env]\nplugin = \"bullet\"\n[env.task]\nid = \"Hopper-v5\"\nreset_noise_scale = 0\n"
+      "[env.engine]\n" +
+          engine_lines,
+      "test.toml"));
+  auto env = onsac::env::make_env(cfg, registry(), 0);
+  std::vector<double> obs(env->observation_size()), act(env->action_size());
+  env->reset(obs);
+  for (int t = 0; t < 25; ++t) {
+    for (std::size_t i = 0; i < act.size(); ++i)
+      act[i] = 0.5 * std::sin(0.3 * t + static_cast<double>(i));
+    env->step(act, obs);
+  }
+  return obs;
+}
+
 TEST(BulletPlugin, EngineParametersAreCheckedAndUsed) {
   setenv("ONSAC_DATA_DIR", source_dir().c_str(), 1);
   auto error_of = [](const std::string& text) -> std::string {
@@ -101,6 +121,14 @@ TEST(BulletPlugin, EngineParametersAreCheckedAndUsed) {
   EXPECT_NE(e.find("friction_combine"), std::string::npos) << e;
   e = error_of(head + "erp3 = 0.1\n");
   EXPECT_NE(e.find("erp3"), std::string::npos) << e;
+  // Used: each changes the trajectory against the defaults (4 substeps, 50 iterations),
+  // and the same parameters give the same bits.
+  const auto defaults = rollout_with("");
+  EXPECT_EQ(rollout_with("substeps = 4\niterations = 50\n"), defaults);
+  const auto two = rollout_with("substeps = 2\n");
+  EXPECT_NE(two, defaults);
+  EXPECT_EQ(rollout_with("substeps = 2\n"), two);
+  EXPECT_NE(rollout_with("iterations = 2\n"), defaults);
 }
 
 }  // namespace

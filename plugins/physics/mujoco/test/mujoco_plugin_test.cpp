@@ -11,10 +11,12 @@
 #include <onsac/env/env_config.hpp>
 #include <onsac/plugin_host/registry.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -67,6 +69,24 @@ TEST(MujocoPlugin, EveryTaskThroughThePluginMatchesTheLinkedGlue) {
   }
 }
 
+// The observation after 25 steps of a fixed action sequence from the noise-free reset state, with
+// these [env.engine] lines: shows that an engine parameter reaches the simulation.
+std::vector<double> rollout_with(const std::string& engine_lines) {
+  const auto cfg = parse(
+      "[env]\nplugin = \"mujoco\"\n[env.task]\nid = \"Hopper-v5\"\n"
+      "reset_noise_scale = 0\n[env.engine]\n" +
+      engine_lines);
+  auto env = onsac::env::make_env(cfg, registry(), 0);
+  std::vector<double> obs(env->observation_size()), act(env->action_size());
+  env->reset(obs);
+  for (int t = 0; t < 25; ++t) {
+    for (std::size_t i = 0; i < act.size(); ++i)
+      act[i] = 0.5 * std::sin(0.3 * t + static_cast<double>(i));
+    env->step(act, obs);
+  }
+  return obs;
+}
+
 TEST(MujocoPlugin, LongFormParametersAndEngineParameters) {
   const auto cfg = parse(
       "[env]\nplugin = \"mujoco\"\n[env.task]\nid = \"Hopper-v5\"\nreset_noise_scale = 0\n"
@@ -76,6 +96,15 @@ TEST(MujocoPlugin, LongFormParametersAndEngineParameters) {
   std::vector<double> obs(env->observation_size());
   env->reset(obs);
   EXPECT_EQ(obs[0], 1.25);  // no noise: rootz at its reference
+  // The integrator is the one asked for: Euler moves the trajectory off the model file's own
+  // (sims/hopper.xml: RK4), "model" and "RK4" keep it, and each is reproducible.
+  const auto model = rollout_with("");
+  EXPECT_EQ(rollout_with("integrator = \"model\"\n"), model);
+  EXPECT_EQ(rollout_with("integrator = \"RK4\"\n"), model);
+  const auto euler = rollout_with("integrator = \"Euler\"\n");
+  EXPECT_NE(euler, model);
+  EXPECT_EQ(rollout_with("integrator = \"Euler\"\n"), euler);
+  EXPECT_NE(rollout_with("timestep = 0.001\n"), model);
 }
 
 TEST(MujocoPlugin, ConfigurationErrorsAreLocated) {

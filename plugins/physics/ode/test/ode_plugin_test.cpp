@@ -83,6 +83,24 @@ TEST(OdePlugin, EveryShippedConfigRunsAndMatchesTheLinkedGlue) {
   EXPECT_EQ(configs, 8);
 }
 
+// The observation after 25 steps of a fixed action sequence from the noise-free reset state, with
+// these [env.engine] lines: shows that an engine parameter reaches the simulation.
+std::vector<double> rollout_with(const std::string& engine_lines) {
+  const auto cfg = parse(
+      "[env]\nplugin = \"ode\"\n[env.task]\nid = \"Hopper-v5\"\n"
+      "reset_noise_scale = 0\n[env.engine]\n" +
+      engine_lines);
+  auto env = onsac::env::make_env(cfg, registry(), 0);
+  std::vector<double> obs(env->observation_size()), act(env->action_size());
+  env->reset(obs);
+  for (int t = 0; t < 25; ++t) {
+    for (std::size_t i = 0; i < act.size(); ++i)
+      act[i] = 0.5 * std::sin(0.3 * t + static_cast<double>(i));
+    env->step(act, obs);
+  }
+  return obs;
+}
+
 TEST(OdePlugin, EngineParametersReachThePlugin) {
   const auto cfg = parse(
       "[env]\nplugin = \"ode\"\n[env.task]\nid = \"Hopper-v5\"\nreset_noise_scale = 0\n"
@@ -93,6 +111,16 @@ TEST(OdePlugin, EngineParametersReachThePlugin) {
   EXPECT_EQ(obs[0], 1.25);  // no noise: rootz at its reference
   env->step(act, obs);
   EXPECT_LT(obs[0], 1.25);  // falling
+  // Each parameter changes the trajectory (against the defaults: 4 substeps, solver "step"), and
+  // the same parameters give the same bits.
+  const auto defaults = rollout_with("");
+  EXPECT_EQ(rollout_with("substeps = 4\nsolver = \"step\"\n"), defaults);
+  EXPECT_NE(rollout_with("substeps = 2\n"), defaults);
+  const auto quick = rollout_with("solver = \"quickstep\"\n");
+  EXPECT_NE(quick, defaults);
+  // (quickstep reorders its constraints with ODE's global generator; each world keeps its own
+  // state of it, so a second world in the process repeats the first one's trajectory)
+  EXPECT_EQ(rollout_with("solver = \"quickstep\"\n"), quick);
   auto error_of = [](const std::string& text) -> std::string {
     try {
       onsac::env::make_env(parse(text), registry(), 0);
