@@ -149,6 +149,49 @@ TEST(PpoAgent, MetricsAreFiniteAndTheUpdateCountIsEpochsTimesMinibatches) {
   EXPECT_NEAR(at("entropy"), 1.5 * (1 + std::log(2 * M_PI)), 0.05);
 }
 
+// One update (1 epoch, 1 minibatch, plain SGD) from the same seed with and without global-norm
+// clipping: torch's clip_grad_norm_ rule, g <- g * max_norm / (||g|| + 1e-6) when that factor is
+// below 1, seen through the parameter step lr * g.
+std::vector<double> one_sgd_step(const std::string& clip) {
+  const std::string cfg =
+      "[agent]\nnum_envs = 1\nnum_steps = 64\nupdate_epochs = 1\nnum_minibatches = 1\n"
+      "actor_hidden = [16, 16]\ncritic_hidden = [16, 16]\nanneal_lr = false\n" +
+      clip + "[optimizer.agent]\nplugin = \"sgd\"\nlearning_rate = 0.01\n";
+  Made m = make_agent(cfg, "Hopper-v5", 3);
+  const auto p = m.agent->model().params();
+  const std::vector<float> before(p.begin(), p.end());
+  m.agent->collect_rollout();
+  m.agent->update_from_rollout();
+  std::vector<double> step(before.size());
+  for (std::size_t i = 0; i < step.size(); ++i)
+    step[i] = static_cast<double>(p[i]) - static_cast<double>(before[i]);
+  return step;
+}
+
+double norm_of(const std::vector<double>& v) {
+  double s = 0;
+  for (const double x : v) s += x * x;
+  return std::sqrt(s);
+}
+
+TEST(PpoAgent, GlobalGradientNormClippingFollowsTorchsRule) {
+  const auto free = one_sgd_step("clip_grad_norm = false\n");
+  const double g = norm_of(free) / 0.01;  // ||g|| of the minibatch
+  ASSERT_GT(g, 0.0);
+  // A bound above ||g||: no scaling at all, the same bits.
+  EXPECT_EQ(one_sgd_step("clip_grad_norm = true\nmax_grad_norm = " + std::to_string(2 * g) + "\n"),
+            free);
+  // A bound of half of ||g||: the step is scaled by max_norm / (||g|| + 1e-6), direction kept.
+  const double bound = 0.5 * g;
+  const auto clipped =
+      one_sgd_step("clip_grad_norm = true\nmax_grad_norm = " + std::to_string(bound) + "\n");
+  const double want = 0.01 * std::stod(std::to_string(bound)) * g / (g + 1e-6);
+  EXPECT_NEAR(norm_of(clipped), want, 2e-3 * want);
+  double dot = 0;
+  for (std::size_t i = 0; i < free.size(); ++i) dot += free[i] * clipped[i];
+  EXPECT_NEAR(dot / (norm_of(free) * norm_of(clipped)), 1.0, 1e-5);
+}
+
 TEST(PpoPolicy, ActsWithTheFrozenStatisticsAndClipsToTheBounds) {
   Made m = make_agent(small_config(), "Hopper-v5", 7);
   PpoAgent& a = *m.agent;
