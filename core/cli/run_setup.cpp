@@ -110,6 +110,20 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   job->run_dir = run_dir.empty() ? c.run.directory() : run_dir;
 
   const auto plugin_dirs = c.plugins.directories(job->doc.base_directory());
+  // A directory the config names must exist: a typo would otherwise fall back silently to a
+  // plugin of the same name elsewhere on the search path.
+  for (const auto& d : plugin_dirs) {
+    if (std::filesystem::is_directory(d)) continue;
+    const config::RawTable root = job->doc.table();
+    const toml::node* section = root.get("plugins");
+    const toml::node* path =
+        section && section->is_table() ? section->as_table()->get("path") : nullptr;
+    throw config::ConfigError(config::Diagnostic{
+        path ? config::location_of(path->source(), job->doc.name()) : root.location(),
+        "plugins.path", "plugin directory " + d.string() + " does not exist",
+        "relative entries are relative to the config file's folder; `onsac plugins --verbose` "
+        "lists the search path"});
+  }
   job->registry = std::make_unique<host::PluginRegistry>(host::search_path(plugin_dirs));
 
   // The environment is built once now so that every problem with it (plugin, model, engine

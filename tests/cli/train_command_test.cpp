@@ -249,6 +249,18 @@ TEST(TrainCommand, BadSeedsAndUnwritableRunDirectoriesAreUsageErrors) {
   EXPECT_NE(r.output.find("choose a writable directory"), std::string::npos) << r.output;
 }
 
+TEST(TrainCommand, AMissingPluginDirectoryIsAConfigError) {
+  const auto dir = scratch("plugin_dir");
+  const auto cfg =
+      write_config(dir, std::string(kRandomJob) + "[plugins]\npath = [\"no-such-dir\"]\n");
+  const auto r = run_command(train(cfg, dir / "run"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("job.toml:11:8: error: plugins.path: plugin directory " +
+                          (dir / "no-such-dir").string() + " does not exist"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(TrainCommand, WarnsWhenTheBudgetEndsBeforeTheFirstUpdateOrEvaluation) {
   const auto dir = scratch("budget");
   const auto cfg = write_config(dir, R"(algorithm = "onsac"
