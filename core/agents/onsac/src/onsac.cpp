@@ -1,5 +1,6 @@
 // make_onsac(): [agent] -> OnsacConfig, [optimizer.<role>] -> optimizer plugins, the training
 // environment, and the resolved tables for the run's config.toml.
+#include <onsac/agents/common/optimizer_keys.hpp>
 #include <onsac/agents/onsac/agent.hpp>
 #include <onsac/agents/onsac/onsac.hpp>
 #include <onsac/config/diagnostics.hpp>
@@ -36,6 +37,8 @@ config::PluginSection default_section(const std::string& role) {
 std::unique_ptr<train::Algorithm> make_onsac(train::AlgorithmContext& ctx) {
   if (ctx.plugins == nullptr)
     throw std::logic_error("make_onsac: the context has no plugin registry");
+  reject_optimizer_keys(
+      ctx.agent, "[optimizer.actor], [optimizer.critic] and [optimizer.temperature]", "critic");
   const OnsacConfig cfg = config::bind<OnsacConfig>(ctx.agent);
 
   for (const auto& [role, section] : ctx.optimizers) {

@@ -1,5 +1,6 @@
 // make_ppo(): [agent] -> PpoConfig, [optimizer.agent] -> the optimizer plugin, num_envs training
 // environments, and the resolved tables for the run's config.toml.
+#include <onsac/agents/common/optimizer_keys.hpp>
 #include <onsac/agents/ppo/agent.hpp>
 #include <onsac/agents/ppo/ppo.hpp>
 #include <onsac/config/diagnostics.hpp>
@@ -24,6 +25,7 @@ config::PluginSection default_section() {
 std::unique_ptr<train::Algorithm> make_ppo(train::AlgorithmContext& ctx) {
   if (ctx.plugins == nullptr)
     throw std::logic_error("make_ppo: the context has no plugin registry");
+  reject_optimizer_keys(ctx.agent, "[optimizer.agent] (PPO has one optimizer)", "agent");
   const PpoConfig cfg = config::bind<PpoConfig>(ctx.agent);
   for (const auto& [role, section] : ctx.optimizers)
     if (role != "agent")
