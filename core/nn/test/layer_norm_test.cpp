@@ -88,11 +88,19 @@ TEST(LayerNorm, BackwardMatchesFiniteDifferences) {
         << c.n;
     EXPECT_LT(t::relative_error(dg.reshaped(), t::numeric_gradient(t::span_of(g), loss, h)), 1e-7);
     EXPECT_LT(t::relative_error(db.reshaped(), t::numeric_gradient(t::span_of(b), loss, h)), 1e-7);
-    // A column's input gradient is orthogonal to 1 and to xhat when gain = 1 (the normalisation's
-    // invariances): a property, independent of the formula.
+    // A column's input gradient is orthogonal to 1, and to xhat up to eps, when gain = 1 (the
+    // normalisation's shift and scale invariances): properties, independent of the formula.
     Matrix<double> ones = Matrix<double>::Ones(c.n, 1), dZ1(c.n, c.B);
     nn::layer_norm_backward_input<double>(v(C), v(xhat), rstd.data(), ones.data(), v(dZ1));
-    for (Index j = 0; j < c.B; ++j) EXPECT_NEAR(dZ1.col(j).sum(), 0.0, 1e-10);
+    for (Index j = 0; j < c.B; ++j) {
+      EXPECT_NEAR(dZ1.col(j).sum(), 0.0, 1e-10);
+      // Scale invariance holds up to eps: dZ . xhat = rstd (dY . xhat) (1 - |xhat|^2 / n), where
+      // |xhat|^2 / n = var / (var + eps) (0 without eps).
+      const double xx = xhat.col(j).squaredNorm();
+      const double want =
+          rstd(j, 0) * C.col(j).dot(xhat.col(j)) * (1.0 - xx / static_cast<double>(c.n));
+      EXPECT_NEAR(dZ1.col(j).dot(xhat.col(j)), want, 1e-10 * (1.0 + std::abs(want)));
+    }
   }
 }
 
