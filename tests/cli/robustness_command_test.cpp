@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
@@ -214,7 +215,15 @@ TEST_F(RobustnessCommand, EvaluatesTheRunOnEveryEngineAndWritesParsableReports) 
       EXPECT_DOUBLE_EQ(number(csv.at(i, "ratio")), 1.0);
     } else {
       EXPECT_EQ(csv.at(i, "training_engine"), "0");
-      EXPECT_GT(number(csv.at(i, "ratio")), 0.0);
+      // The engine's mean return over the training engine's, for the same policy mode.
+      double mujoco_mean = std::numeric_limits<double>::quiet_NaN();
+      for (std::size_t k = 0; k < csv.rows.size(); ++k)
+        if (csv.at(k, "engine") == "mujoco" && csv.at(k, "policy") == policy)
+          mujoco_mean = number(csv.at(k, "return_mean"));
+      ASSERT_TRUE(std::isfinite(mujoco_mean)) << "no mujoco row for " << policy;
+      EXPECT_NEAR(number(csv.at(i, "ratio")), mean / mujoco_mean,
+                  1e-9 * std::abs(mean / mujoco_mean))
+          << engine << "/" << policy;
     }
   }
   for (const auto& e : found) {
