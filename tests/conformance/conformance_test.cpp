@@ -617,6 +617,10 @@ TEST(Hopper, ZeroActionFallTerminatesLikeMujoco) {
   EXPECT_TRUE(terminated);
   expect_within("hopper.termination_step_relative_difference",
                 std::fabs(steps - ref_steps) / static_cast<double>(ref_steps), 0.2);
+  // The MuJoCo plugin is the reference engine itself: the same step, not only within 20 %.
+  if (options().engine == "mujoco") {
+    EXPECT_EQ(steps, ref_steps);
+  }
 }
 
 }  // namespace
