@@ -238,13 +238,38 @@ TEST(MjcfModel, OptionActuatorsAndTendons) {
 }
 
 TEST(MjcfModel, CosmeticsAreIgnored) {
-  EXPECT_NO_THROW(parse(R"(<mujoco><visual><quality shadowsize="2048"/></visual>
+  // The same model with and without visual, asset, light, camera, rgba, material and group: the
+  // cosmetics add no object and change no physical quantity.
+  const auto dressed = parse(R"(<mujoco><visual><quality shadowsize="2048"/></visual>
       <asset><texture name="x" type="2d" builtin="checker" width="8" height="8"/>
       <material name="m" texture="x"/></asset>
       <worldbody><light pos="0 0 1"/><camera name="c" pos="0 0 1"/>
       <geom type="plane" size="1 1 1" rgba="1 0 0 1" material="m"/>
-      <body><joint group="1"/><geom size="1" rgba="0 1 0 1"/><site size="0.1" rgba="1 1 1 1"/>
-      <camera name="d"/></body></worldbody></mujoco>)"));
+      <body pos="0 0 2"><joint group="1"/><geom size="0.5" rgba="0 1 0 1"/>
+      <site size="0.1" rgba="1 1 1 1"/><camera name="d"/></body></worldbody></mujoco>)");
+  const auto plain = parse(R"(<mujoco><worldbody>
+      <geom type="plane" size="1 1 1"/>
+      <body pos="0 0 2"><joint/><geom size="0.5"/><site size="0.1"/></body>
+      </worldbody></mujoco>)");
+  ASSERT_EQ(dressed.bodies.size(), plain.bodies.size());
+  ASSERT_EQ(dressed.joints.size(), plain.joints.size());
+  ASSERT_EQ(dressed.geoms.size(), plain.geoms.size());
+  ASSERT_EQ(dressed.sites.size(), plain.sites.size());
+  EXPECT_EQ(dressed.nq, plain.nq);
+  EXPECT_EQ(dressed.nv, plain.nv);
+  EXPECT_EQ(dressed.qpos0, plain.qpos0);
+  for (std::size_t b = 0; b < plain.bodies.size(); ++b) {
+    EXPECT_EQ(dressed.bodies[b].mass, plain.bodies[b].mass) << b;
+    EXPECT_EQ(dressed.bodies[b].inertia, plain.bodies[b].inertia) << b;
+    EXPECT_EQ(dressed.bodies[b].ipos, plain.bodies[b].ipos) << b;
+  }
+  for (std::size_t g = 0; g < plain.geoms.size(); ++g) {
+    EXPECT_EQ(dressed.geoms[g].type, plain.geoms[g].type) << g;
+    EXPECT_EQ(dressed.geoms[g].size, plain.geoms[g].size) << g;
+    EXPECT_EQ(dressed.geoms[g].body, plain.geoms[g].body) << g;
+    EXPECT_EQ(dressed.geoms[g].friction, plain.geoms[g].friction) << g;
+  }
+  EXPECT_GT(plain.total_mass(), 0.0);  // the sphere's density mass: something to compare
 }
 
 TEST(MjcfModel, LoadsEverySimsFile) {
