@@ -9,6 +9,7 @@
 #include <onsac/env/env_config.hpp>
 #include <onsac/mjcf/model.hpp>
 #include <onsac/plugin_host/registry.hpp>
+#include <onsac/test/env_rollout.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -81,8 +82,8 @@ TEST(BulletPlugin, EveryTaskThroughThePluginMatchesTheLinkedGlue) {
   }
 }
 
-// The observation after 25 steps of a fixed action sequence from the noise-free reset state, with
-// these [env.engine] lines: shows that an engine parameter reaches the simulation.
+// The observation after 25 steps of a fixed action sequence (observation_after) from the
+// noise-free reset state, with these [env.engine] lines.
 std::vector<double> rollout_with(const std::string& engine_lines) {
   setenv("ONSAC_DATA_DIR", source_dir().c_str(), 1);
   const auto cfg = onsac::env::read_env_config(onsac::config::Document::parse(
@@ -91,14 +92,7 @@ std::vector<double> rollout_with(const std::string& engine_lines) {
           engine_lines,
       "test.toml"));
   auto env = onsac::env::make_env(cfg, registry(), 0);
-  std::vector<double> obs(env->observation_size()), act(env->action_size());
-  env->reset(obs);
-  for (int t = 0; t < 25; ++t) {
-    for (std::size_t i = 0; i < act.size(); ++i)
-      act[i] = 0.5 * std::sin(0.3 * t + static_cast<double>(i));
-    env->step(act, obs);
-  }
-  return obs;
+  return onsac::test::observation_after(*env);
 }
 
 TEST(BulletPlugin, EngineParametersAreCheckedAndUsed) {

@@ -2,6 +2,7 @@
 // driving every task exactly like the glue linked directly.
 #include "mujoco_physics.hpp"
 
+#include <onsac/test/env_rollout.hpp>
 #include <onsac/test/scratch_dir.hpp>
 
 #include <gtest/gtest.h>
@@ -69,22 +70,15 @@ TEST(MujocoPlugin, EveryTaskThroughThePluginMatchesTheLinkedGlue) {
   }
 }
 
-// The observation after 25 steps of a fixed action sequence from the noise-free reset state, with
-// these [env.engine] lines: shows that an engine parameter reaches the simulation.
+// The observation after 25 steps of a fixed action sequence (observation_after) from the
+// noise-free reset state, with these [env.engine] lines.
 std::vector<double> rollout_with(const std::string& engine_lines) {
   const auto cfg = parse(
       "[env]\nplugin = \"mujoco\"\n[env.task]\nid = \"Hopper-v5\"\n"
       "reset_noise_scale = 0\n[env.engine]\n" +
       engine_lines);
   auto env = onsac::env::make_env(cfg, registry(), 0);
-  std::vector<double> obs(env->observation_size()), act(env->action_size());
-  env->reset(obs);
-  for (int t = 0; t < 25; ++t) {
-    for (std::size_t i = 0; i < act.size(); ++i)
-      act[i] = 0.5 * std::sin(0.3 * t + static_cast<double>(i));
-    env->step(act, obs);
-  }
-  return obs;
+  return onsac::test::observation_after(*env);
 }
 
 TEST(MujocoPlugin, LongFormParametersAndEngineParameters) {
