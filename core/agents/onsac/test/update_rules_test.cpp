@@ -130,6 +130,23 @@ TEST(Temperature, LogParameterisation) {
   EXPECT_FLOAT_EQ(clip_temperature(Temperature::log, 0.5f, 1e-6, 1.0), 0.0f);
 }
 
+// dL/dx against central differences of L(x) = temperature_alpha(x) (H - H_target), in double
+// around float points (away from abs's kink at 0).
+TEST(Temperature, GradientMatchesFiniteDifferencesOfTheLoss) {
+  const double H = 0.7, Ht = -3.0;
+  for (const Temperature mode : {Temperature::abs, Temperature::log}) {
+    for (const float x : {-0.8f, -0.05f, 0.003f, 0.4f, 1.5f}) {
+      // alpha(x) read at float points x +- h, h a float step of x (so the points are exact).
+      const float up = std::nextafter(x, 10.0f), down = std::nextafter(x, -10.0f);
+      const float hi = x + 64 * (up - x), lo = x - 64 * (x - down);
+      const double fd = (temperature_alpha(mode, hi) - temperature_alpha(mode, lo)) * (H - Ht) /
+                        (static_cast<double>(hi) - static_cast<double>(lo));
+      EXPECT_NEAR(temperature_grad(mode, x, H, Ht), fd, 1e-5 * (1.0 + std::abs(fd)))
+          << (mode == Temperature::abs ? "abs" : "log") << " x = " << x;
+    }
+  }
+}
+
 TEST(Temperature, FixedNeverMoves) {
   EXPECT_EQ(temperature_grad(Temperature::fixed, 0.2f, 5.0, -1.0), 0.0f);
   EXPECT_EQ(clip_temperature(Temperature::fixed, 0.2f, 0.5, 1.0), 0.2f);
