@@ -76,8 +76,9 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   job->config = config::read<JobConfig>(job->doc);
   JobConfig& c = job->config;
 
-  // [train] and [env] are checked independently and their problems reported together (after the
-  // top level, which read<JobConfig> checked; [agent] and [optimizer.*] are checked after these).
+  // After the top level (read<JobConfig>), every section is checked and their problems are
+  // reported together: [train], [env], the environment built from it, and the algorithm's
+  // [agent] and [optimizer.*] (these only when the environment could be built).
   std::vector<config::Diagnostic> problems;
   const auto collect = [&](auto&& check) {
     try {
@@ -102,10 +103,16 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
                            "known algorithms: " + known});
   }
   collect([&] { job->schedule = config::bind<train::TrainSection>(c.train); });
-  collect([&] { job->env = env::read_env_config(job->doc); });
-  if (!problems.empty()) throw config::ConfigError(std::move(problems));
+  bool env_ok = true;
+  collect([&] {
+    try {
+      job->env = env::read_env_config(job->doc);
+    } catch (const config::ConfigError&) {
+      env_ok = false;
+      throw;
+    }
+  });
   job->algorithm = c.algorithm.value;
-  job->task_id = std::string(env::task_id(job->env.task));
   job->seed = c.run.seed;
   job->run_dir = run_dir.empty() ? c.run.directory() : run_dir;
 
@@ -118,7 +125,7 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
     const toml::node* section = root.get("plugins");
     const toml::node* path =
         section && section->is_table() ? section->as_table()->get("path") : nullptr;
-    throw config::ConfigError(config::Diagnostic{
+    problems.push_back(config::Diagnostic{
         path ? config::location_of(path->source(), job->doc.name()) : root.location(),
         "plugins.path", "plugin directory " + d.string() + " does not exist",
         "relative entries are relative to the config file's folder; `onsac plugins --verbose` "
@@ -127,31 +134,45 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   job->registry = std::make_unique<host::PluginRegistry>(host::search_path(plugin_dirs));
 
   // The environment is built once now so that every problem with it (plugin, model, engine
-  // parameters, missing capabilities) is reported before the run starts.
-  try {
-    (void)env::make_env(job->env, *job->registry, job->seed);
-  } catch (const host::PluginError& e) {
-    throw config::ConfigError(
-        config::Diagnostic{job->env.plugin_where, "env.plugin", e.what(), {}});
+  // parameters, missing capabilities) is reported before the run starts; then the algorithm
+  // (its [agent] and [optimizer.*], which need the environment's dimensions). Their problems are
+  // reported with those of [train] and [env] above.
+  if (env_ok) {
+    collect([&] {
+      try {
+        (void)env::make_env(job->env, *job->registry, job->seed);
+      } catch (const host::PluginError& e) {
+        env_ok = false;
+        throw config::ConfigError(
+            config::Diagnostic{job->env.plugin_where, "env.plugin", e.what(), {}});
+      } catch (const config::ConfigError&) {
+        env_ok = false;
+        throw;
+      }
+    });
   }
-  const env::EnvConfig train_env = job->env;
-  const host::PluginRegistry* registry = job->registry.get();
-  const std::uint64_t seed = job->seed;
-  // Each training env gets its own reset stream; the algorithm reseeds as it needs.
-  auto env_count = std::make_shared<std::uint64_t>(0);
-  job->context.make_env = [train_env, registry, seed, env_count] {
-    return env::make_env(train_env, *registry,
-                         Rng::derive(seed, "env.train." + std::to_string((*env_count)++)).next());
-  };
-  const env::EnvConfig eval_env = evaluation_env(job->env, true);
-  job->make_eval_env = [eval_env, registry] { return env::make_env(eval_env, *registry, 0); };
+  if (env_ok) {
+    job->task_id = std::string(env::task_id(job->env.task));
+    const env::EnvConfig train_env = job->env;
+    const host::PluginRegistry* registry = job->registry.get();
+    const std::uint64_t seed = job->seed;
+    // Each training env gets its own reset stream; the algorithm reseeds as it needs.
+    auto env_count = std::make_shared<std::uint64_t>(0);
+    job->context.make_env = [train_env, registry, seed, env_count] {
+      return env::make_env(train_env, *registry,
+                           Rng::derive(seed, "env.train." + std::to_string((*env_count)++)).next());
+    };
+    const env::EnvConfig eval_env = evaluation_env(job->env, true);
+    job->make_eval_env = [eval_env, registry] { return env::make_env(eval_env, *registry, 0); };
 
-  job->context.agent = c.agent;
-  job->context.optimizers = c.optimizer;
-  job->context.plugins = job->registry.get();
-  job->context.seed = job->seed;
-  job->context.total_steps = job->schedule.total_steps;
-  job->agent = algo->factory(job->context);
+    job->context.agent = c.agent;
+    job->context.optimizers = c.optimizer;
+    job->context.plugins = job->registry.get();
+    job->context.seed = job->seed;
+    job->context.total_steps = job->schedule.total_steps;
+    if (algo) collect([&] { job->agent = algo->factory(job->context); });
+  }
+  if (!problems.empty()) throw config::ConfigError(std::move(problems));
 
   // The resolved config: every section with its defaults, paths made absolute.
   toml::table& r = job->resolved;

@@ -249,6 +249,28 @@ TEST(TrainCommand, BadSeedsAndUnwritableRunDirectoriesAreUsageErrors) {
   EXPECT_NE(r.output.find("choose a writable directory"), std::string::npos) << r.output;
 }
 
+// After the top level, one run reports the problems of every section it can check: here a
+// [train] key, an [agent] key and a plugin directory, all at once.
+TEST(TrainCommand, ReportsTheProblemsOfSeveralSectionsTogether) {
+  const auto dir = scratch("together");
+  const auto cfg = write_config(dir, R"(algorithm = "onsac"
+[plugins]
+path = ["nowhere"]
+[env]
+task = "InvertedPendulum-v5"
+[agent]
+gamm = 0.99
+[train]
+total_step = 10
+)");
+  const auto r = run_command(train(cfg, dir / "run"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  for (const char* expected : {"job.toml:9:1: error: train.total_step: unknown key",
+                               "job.toml:7:1: error: agent.gamm: unknown key",
+                               "job.toml:3:8: error: plugins.path: plugin directory"})
+    EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+}
+
 TEST(TrainCommand, AMissingPluginDirectoryIsAConfigError) {
   const auto dir = scratch("plugin_dir");
   const auto cfg =
