@@ -1,7 +1,7 @@
 # ctest script: install the SDK from the build tree into a scratch prefix, build the example plugin
 # as a separate CMake project against it, then let the already-built `onsac` find it through
 # ONSAC_PLUGIN_PATH and use it (`onsac plugins`, then a short `onsac train` whose [optimizer.actor] is
-# the example's signsgd). Nothing in the core is rebuilt.
+# the example's signsgd, checked to have stepped). Nothing in the core is rebuilt.
 #   -DBUILD_DIR=<onsac build tree> -DSOURCE_DIR=<repo> -DWORK_DIR=<scratch> -DONSAC=<onsac exe>
 foreach(v BUILD_DIR SOURCE_DIR WORK_DIR ONSAC)
   if(NOT DEFINED ${v})
@@ -73,4 +73,24 @@ endif()
 if(NOT EXISTS "${WORK_DIR}/run/checkpoint.bin")
   message(FATAL_ERROR "the run wrote no checkpoint")
 endif()
+# ... and it stepped: the checkpoint's section onsac/optimizer/actor is the example's state, its
+# step count (a section is: name length u32, name, size u64, bytes; little-endian).
+file(READ "${WORK_DIR}/run/checkpoint.bin" ckpt HEX)
+string(HEX "onsac/optimizer/actor" name_hex)
+string(FIND "${ckpt}" "${name_hex}" at)
+if(at LESS 0)
+  message(FATAL_ERROR "the checkpoint has no onsac/optimizer/actor section")
+endif()
+string(LENGTH "${name_hex}" name_len)
+math(EXPR size_at "${at} + ${name_len}")
+string(SUBSTRING "${ckpt}" ${size_at} 32 size_and_steps)
+string(SUBSTRING "${size_and_steps}" 0 16 size_hex)
+string(SUBSTRING "${size_and_steps}" 16 16 steps_hex)
+if(NOT size_hex STREQUAL "0800000000000000")
+  message(FATAL_ERROR "onsac/optimizer/actor is not the example's 8-byte state: size ${size_hex}")
+endif()
+if(steps_hex STREQUAL "0000000000000000")
+  message(FATAL_ERROR "the out-of-tree optimizer never stepped (its step count is 0)")
+endif()
+message(STATUS "the example optimizer's step count (little-endian hex): ${steps_hex}")
 message(STATUS "out-of-tree plugin built against the installed SDK, found and used:\n${last_output}")
