@@ -25,6 +25,12 @@ std::span<const AlgorithmEntry> algorithms() {
   return table;
 }
 
+std::string algorithm_names() {
+  std::string names;
+  for (const auto& a : algorithms()) names += (names.empty() ? "" : ", ") + std::string(a.name);
+  return names;
+}
+
 const AlgorithmEntry* find_algorithm(std::string_view name) {
   for (const auto& a : algorithms())
     if (a.name == name) return &a;

@@ -5,6 +5,7 @@
 #include <onsac/train/algorithm.hpp>
 
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -20,5 +21,7 @@ struct AlgorithmEntry {
 std::span<const AlgorithmEntry> algorithms();
 // nullptr when unknown.
 const AlgorithmEntry* find_algorithm(std::string_view name);
+// The names, in table order: "onsac, random, ppo".
+std::string algorithm_names();
 
 }  // namespace onsac::cli

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
@@ -68,20 +69,15 @@ int run_config(const ConfigOptions& o) {
   }
   const AlgorithmEntry* only = nullptr;
   if (!o.algorithm.empty() && !(only = find_algorithm(o.algorithm))) {
-    std::string known;
-    for (const auto& a : algorithms()) known += (known.empty() ? "" : ", ") + std::string(a.name);
     std::fprintf(stderr, "onsac config: unknown algorithm '%s' (known: %s)\n", o.algorithm.c_str(),
-                 known.c_str());
+                 algorithm_names().c_str());
     return kUsageError;
   }
   if (!o.task.empty()) {
-    const auto ids = env::task_ids();
-    if (std::find(ids.begin(), ids.end(), o.task) == ids.end()) {
-      try {
-        (void)env::default_task_params(o.task);  // its message names the known ids
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "onsac config: %s\n", e.what());
-      }
+    try {
+      (void)env::default_task_params(o.task);  // throws naming the known ids (and the nearest)
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "onsac config: %s\n", e.what());
       return kUsageError;
     }
   }
@@ -92,10 +88,8 @@ int run_config(const ConfigOptions& o) {
       "(`visit()` of each section, the plugins' parameter lists): every key `onsac train` "
       "accepts, its type, default, meaning and allowed values. Unknown keys are errors. "
       "Regenerate with `build/bin/onsac config --describe > docs/config-reference.md`.\n\n";
-  std::string names;
-  for (const auto& a : algorithms()) names += (names.empty() ? "" : ", ") + std::string(a.name);
   std::vector<config::KeyDoc> top = {
-      {"algorithm", "string", "\"onsac\"", "training algorithm", "one of " + names}};
+      {"algorithm", "string", "\"onsac\"", "training algorithm", "one of " + algorithm_names()}};
   for (auto&& part : {prefixed(config::describe<config::RunSection>(), "run."),
                       prefixed(config::describe<config::PluginsSection>(), "plugins.")})
     top.insert(top.end(), part.begin(), part.end());

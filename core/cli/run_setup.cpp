@@ -90,28 +90,22 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   const AlgorithmEntry* algo = find_algorithm(c.algorithm.value);
   if (!algo) {
     std::vector<std::string> names;
-    std::string known;
-    for (const auto& a : algorithms()) {
-      names.emplace_back(a.name);
-      known += (known.empty() ? "" : ", ") + std::string(a.name);
-    }
+    for (const auto& a : algorithms()) names.emplace_back(a.name);
     const auto near = config::suggest(c.algorithm.value, names);
     problems.push_back(
         config::Diagnostic{c.algorithm.where, "algorithm",
                            "unknown algorithm '" + c.algorithm.value + "'" +
                                (near ? "; did you mean '" + *near + "'?" : std::string()),
-                           "known algorithms: " + known});
+                           "known algorithms: " + algorithm_names()});
   }
   collect([&] { job->schedule = config::bind<train::TrainSection>(c.train); });
-  bool env_ok = true;
-  collect([&] {
-    try {
-      job->env = env::read_env_config(job->doc);
-    } catch (const config::ConfigError&) {
-      env_ok = false;
-      throw;
-    }
-  });
+  // Whether a check added problems (the later checks need what the earlier ones built).
+  const auto passes = [&](auto&& check) {
+    const std::size_t before = problems.size();
+    collect(check);
+    return problems.size() == before;
+  };
+  bool env_ok = passes([&] { job->env = env::read_env_config(job->doc); });
   job->algorithm = c.algorithm.value;
   job->seed = c.run.seed;
   job->run_dir = run_dir.empty() ? c.run.directory() : run_dir;
@@ -122,9 +116,8 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   for (const auto& d : plugin_dirs) {
     if (std::filesystem::is_directory(d)) continue;
     const config::RawTable root = job->doc.table();
-    const toml::node* section = root.get("plugins");
-    const toml::node* path =
-        section && section->is_table() ? section->as_table()->get("path") : nullptr;
+    const toml::node* path = root.get("plugins") ? root.get("plugins")->as_table()->get("path")
+                                                 : nullptr;  // (read<JobConfig> checked types)
     problems.push_back(config::Diagnostic{
         path ? config::location_of(path->source(), job->doc.name()) : root.location(),
         "plugins.path", "plugin directory " + d.string() + " does not exist",
@@ -138,16 +131,12 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   // (its [agent] and [optimizer.*], which need the environment's dimensions). Their problems are
   // reported with those of [train] and [env] above.
   if (env_ok) {
-    collect([&] {
+    env_ok = passes([&] {
       try {
         (void)env::make_env(job->env, *job->registry, job->seed);
       } catch (const host::PluginError& e) {
-        env_ok = false;
         throw config::ConfigError(
             config::Diagnostic{job->env.plugin_where, "env.plugin", e.what(), {}});
-      } catch (const config::ConfigError&) {
-        env_ok = false;
-        throw;
       }
     });
   }
@@ -213,27 +202,11 @@ void write_resolved_config(const Job& job) {
 }
 
 std::vector<std::string> budget_warnings(const Job& job) {
-  std::vector<std::string> out;
-  const std::uint64_t total = job.schedule.total_steps;
-  const auto agent_int = [&](const char* key) -> std::int64_t {
-    return job.resolved["agent"][key].value_or(std::int64_t{0});
-  };
-  const std::string budget = "train.total_steps (" + std::to_string(total) + ")";
-  if (job.algorithm == "onsac") {
-    const std::int64_t after = agent_int("update_after");
-    if (after > 0 && static_cast<std::uint64_t>(after) >= total)
-      out.push_back("agent.update_after (" + std::to_string(after) + ") >= " + budget +
-                    ": no gradient step will run and the policy stays random; lower "
-                    "agent.update_after and agent.warmup_steps or raise train.total_steps");
-  } else if (job.algorithm == "ppo") {
-    const std::int64_t batch = agent_int("num_steps") * agent_int("num_envs");
-    if (batch > 0 && static_cast<std::uint64_t>(batch) > total)
-      out.push_back("agent.num_steps x agent.num_envs (" + std::to_string(batch) + ") > " + budget +
-                    ": not one rollout completes, so PPO never updates");
-  }
-  if (job.schedule.eval_interval > total)
-    out.push_back("train.eval_interval (" + std::to_string(job.schedule.eval_interval) + ") > " +
-                  budget + ": no evaluation will run");
+  std::vector<std::string> out = job.context.warnings;  // the algorithm's own (its factory's)
+  if (job.schedule.eval_interval > job.schedule.total_steps)
+    out.push_back("train.eval_interval (" + std::to_string(job.schedule.eval_interval) +
+                  ") > train.total_steps (" + std::to_string(job.schedule.total_steps) +
+                  "): no evaluation will run");
   return out;
 }
 

@@ -51,8 +51,8 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
 
 // Creates the run directory and writes config.toml atomically.
 void write_resolved_config(const Job& job);
-// Budgets that make the run pointless, as warnings: the agent's first update or the first
-// evaluation lies beyond train.total_steps.
+// Budgets that make the run pointless, as warnings: the algorithm's (AlgorithmContext::warnings,
+// e.g. its first update beyond train.total_steps) and the first evaluation's.
 std::vector<std::string> budget_warnings(const Job& job);
 // summary.json and learning_curve.png.
 void finish_run(const Job& job);

@@ -40,6 +40,11 @@ std::unique_ptr<train::Algorithm> make_onsac(train::AlgorithmContext& ctx) {
   reject_optimizer_keys(
       ctx.agent, "[optimizer.actor], [optimizer.critic] and [optimizer.temperature]", "critic");
   const OnsacConfig cfg = config::bind<OnsacConfig>(ctx.agent);
+  if (cfg.update_after > 0 && cfg.update_after >= ctx.total_steps)
+    ctx.warnings.push_back("agent.update_after (" + std::to_string(cfg.update_after) +
+                           ") >= train.total_steps (" + std::to_string(ctx.total_steps) +
+                           "): no gradient step will run and the policy stays random; lower "
+                           "agent.update_after and agent.warmup_steps or raise train.total_steps");
 
   for (const auto& [role, section] : ctx.optimizers) {
     if (role != "actor" && role != "critic" && role != "temperature")

@@ -27,6 +27,12 @@ std::unique_ptr<train::Algorithm> make_ppo(train::AlgorithmContext& ctx) {
     throw std::logic_error("make_ppo: the context has no plugin registry");
   reject_optimizer_keys(ctx.agent, "[optimizer.agent] (PPO has one optimizer)", "agent");
   const PpoConfig cfg = config::bind<PpoConfig>(ctx.agent);
+  const auto batch =
+      static_cast<std::uint64_t>(cfg.num_steps) * static_cast<std::uint64_t>(cfg.num_envs);
+  if (batch > ctx.total_steps)
+    ctx.warnings.push_back("agent.num_steps x agent.num_envs (" + std::to_string(batch) +
+                           ") > train.total_steps (" + std::to_string(ctx.total_steps) +
+                           "): not one rollout completes, so PPO never updates");
   for (const auto& [role, section] : ctx.optimizers)
     if (role != "agent")
       throw config::ConfigError(

@@ -81,6 +81,9 @@ struct AlgorithmContext {
   // Filled by the factory: the resolved (defaults included) tables of what it bound, written into
   // the run's config.toml: "agent" and "optimizer.<role>" (as nested tables).
   toml::table resolved;
+  // Filled by the factory: settings that are valid but make the run pointless (e.g. the first
+  // update lies beyond total_steps); `onsac train` prints them as warnings.
+  std::vector<std::string> warnings;
 };
 
 using AlgorithmFactory = std::function<std::unique_ptr<Algorithm>(AlgorithmContext&)>;
