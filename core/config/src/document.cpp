@@ -24,49 +24,51 @@ std::string_view trim(std::string_view s) {
 
 std::size_t assignment_sign(std::string_view s);
 
-// A syntax error, with the key of its line (when the line is a `key = value`) and a hint: the
-// usual fix for a bare word as a value, otherwise the line as written.
+// Line `n` (1-based) of text, without its line break; empty past the end.
+std::string_view line_of(std::string_view text, std::size_t n) {
+  std::size_t start = 0;
+  for (std::size_t i = 1; i < n && start != std::string_view::npos; ++i) {
+    start = text.find('\n', start);
+    if (start != std::string_view::npos) ++start;
+  }
+  if (start == std::string_view::npos || start > text.size()) return {};
+  std::string_view line = text.substr(start);
+  line = line.substr(0, line.find('\n'));
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
+// The table of the last [header] (or [[header]]) of text before `at`: "" for the root.
+std::string table_before(std::string_view text, const char* at) {
+  std::string table;
+  for (std::size_t pos = 0; pos < text.size() && text.data() + pos < at;) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    std::string_view l = trim(text.substr(pos, end - pos));
+    if (l.size() > 2 && l.front() == '[') {
+      l.remove_prefix(l[1] == '[' ? 2 : 1);
+      table = std::string(trim(l.substr(0, l.find(']'))));
+    }
+    pos = end + 1;
+  }
+  return table;
+}
+
+// A syntax error, with the key of its line when the error lies in that key's value (an error at
+// the start of a line is often the previous line's unfinished value), and a hint: the usual fix
+// for a bare word as a value, otherwise the line as written.
 Diagnostic parse_diagnostic(const toml::parse_error& e, std::string_view text,
                             std::string_view name) {
-  SourceLocation where = location_of(e.source(), name);
-  std::string_view line;
-  {
-    std::size_t start = 0;
-    for (std::size_t n = 1; n < e.source().begin.line && start != std::string_view::npos; ++n) {
-      start = text.find('\n', start);
-      if (start != std::string_view::npos) ++start;
-    }
-    if (start != std::string_view::npos && start <= text.size()) {
-      line = text.substr(start);
-      line = line.substr(0, line.find('\n'));
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    }
-  }
-  std::string key, hint;
+  const std::string_view line = line_of(text, e.source().begin.line);
   const std::string_view stripped = trim(line);
-  // Only when the error lies in the value of this line's key (an error at the start of a line is
-  // often the previous line's unfinished value).
-  const std::size_t raw_eq = assignment_sign(line);
-  const std::size_t eq = stripped.empty() || stripped.front() == '[' || stripped.front() == '#' ||
-                                 raw_eq == std::string_view::npos ||
-                                 e.source().begin.column <= raw_eq + 1
-                             ? std::string_view::npos
-                             : assignment_sign(stripped);
-  if (eq != std::string_view::npos) {
-    // The table the line is in: the last [header] above it.
-    std::string table;
-    for (std::size_t pos = 0; pos < text.size() && text.data() + pos < line.data();) {
-      const std::size_t end = std::min(text.find('\n', pos), text.size());
-      const std::string_view l = trim(text.substr(pos, end - pos));
-      if (l.size() > 2 && l.front() == '[') {
-        const std::string_view inner = trim(l.substr(l[1] == '[' ? 2 : 1, l.find(']') - 1));
-        table = std::string(inner.substr(0, inner.find(']')));
-      }
-      pos = end + 1;
-    }
-    key = std::string(trim(stripped.substr(0, eq)));
-    if (!table.empty()) key = table + "." + key;
-    std::string_view value = trim(stripped.substr(eq + 1));
+  std::string key, hint;
+  const std::size_t eq = assignment_sign(line);
+  const bool in_value = !stripped.empty() && stripped.front() != '[' && stripped.front() != '#' &&
+                        eq != std::string_view::npos && e.source().begin.column > eq + 1;
+  if (in_value) {
+    const std::string_view written_key = trim(line.substr(0, eq));
+    const std::string table = table_before(text, line.data());
+    key = table.empty() ? std::string(written_key) : table + "." + std::string(written_key);
+    std::string_view value = trim(line.substr(eq + 1));
     if (const auto hash = value.find(" #"); hash != std::string_view::npos)
       value = trim(value.substr(0, hash));
     const bool bare_word = !value.empty() && std::all_of(value.begin(), value.end(), [](char c) {
@@ -76,12 +78,12 @@ Diagnostic parse_diagnostic(const toml::parse_error& e, std::string_view text,
         !value.empty() &&
         (std::isdigit(static_cast<unsigned char>(value[0])) || value[0] == '-' || value[0] == '.');
     if (bare_word && !number_like)
-      hint = "strings need quotes: " + std::string(trim(stripped.substr(0, eq))) + " = \"" +
-             std::string(value) + "\"";
+      hint =
+          "strings need quotes: " + std::string(written_key) + " = \"" + std::string(value) + "\"";
   }
-  if (hint.empty() && (!key.empty() || (!stripped.empty() && stripped.front() == '[')))
+  if (hint.empty() && (in_value || (!stripped.empty() && stripped.front() == '[')))
     hint = "the line reads: " + std::string(stripped);
-  return Diagnostic{std::move(where), std::move(key), std::string(e.description()),
+  return Diagnostic{location_of(e.source(), name), std::move(key), std::string(e.description()),
                     std::move(hint)};
 }
 
