@@ -58,23 +58,30 @@ TEST(ConfigCommand, BadOptionsAreUsageErrorsNamingTheFix) {
   EXPECT_NE(r.output.find("Hopper-v5"), std::string::npos) << r.output;
 }
 
-// The committed reference is the command's output (with every plugin of the project built).
+// The committed reference is the command's output: its core part (without the plugins' sections,
+// which come last) always, the whole when every plugin of the project is built. ONSAC_PLUGIN_PATH
+// is cleared for the command, so that extra plugins of the user's do not enter the listing.
 TEST(ConfigCommand, ReferenceDocIsCurrent) {
-#if !ONSAC_ALL_PLUGINS_BUILT
-  GTEST_SKIP() << "not every plugin of the project is built: the reference lists them all";
-#endif
-  if (std::getenv("ONSAC_PLUGIN_PATH"))
-    GTEST_SKIP() << "ONSAC_PLUGIN_PATH adds plugins to the listing";
   const fs::path doc = kSource / "docs" / "config-reference.md";
   std::ifstream in(doc);
   ASSERT_TRUE(in) << "cannot read " << doc;
   std::stringstream committed;
   committed << in.rdbuf();
-  const auto r = run_command(onsac("config --describe"));  // (prints nothing on stderr)
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(r.output == committed.str())
-      << doc << " is out of date: regenerate it with build/bin/onsac config --describe > "
-      << "docs/config-reference.md";
+  const std::string regenerate = doc.string() +
+                                 " is out of date: regenerate it with build/bin/onsac config "
+                                 "--describe > docs/config-reference.md";
+  const auto core =
+      run_command("env -u ONSAC_PLUGIN_PATH " + onsac("config --describe --no-plugins"));
+  ASSERT_EQ(core.exit_code, 0) << core.output;
+  EXPECT_EQ(committed.str().rfind(core.output, 0), 0u) << regenerate;
+#if ONSAC_ALL_PLUGINS_BUILT
+  const auto all = run_command("env -u ONSAC_PLUGIN_PATH " + onsac("config --describe"));
+  ASSERT_EQ(all.exit_code, 0) << all.output;
+  EXPECT_TRUE(all.output == committed.str()) << regenerate;
+#else
+  GTEST_SKIP() << "the core part matches; the plugin sections are not compared because not every "
+                  "plugin of the project is built in this tree";
+#endif
 }
 
 }  // namespace
