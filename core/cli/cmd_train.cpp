@@ -109,11 +109,14 @@ int run_train(const TrainOptions& o) {
       return kUsageError;
     }
   }
+  for (const std::string& w : plugin_warnings(*job->registry))
+    std::fprintf(stderr, "onsac train: warning: %s\n", w.c_str());
   for (const std::string& w : budget_warnings(*job))
     std::fprintf(stderr, "onsac train: warning: %s\n", w.c_str());
   std::fprintf(stderr, "onsac train: %s on %s, seed %llu, run directory %s\n",
                job->algorithm.c_str(), job->task_id.c_str(),
                static_cast<unsigned long long>(job->seed), job->run_dir.string().c_str());
+  std::fprintf(stderr, "onsac train: plugins: %s\n", plugins_used(*job).c_str());
 
   train::Trainer trainer(job->schedule, job->seed, job->run_dir, *job->agent, job->make_eval_env);
   // What a resume must find unchanged: everything but the schedule ([train], e.g. a larger

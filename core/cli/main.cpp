@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -25,6 +26,9 @@ int main(int argc, char** argv) {
       "onsac: on-policy soft actor-critic with physics engines and optimizers as plugins.\n"
       "Exit codes: 0 success, 1 run failure, 2 usage or configuration error."};
   app.require_subcommand(1);
+  // Past a file-size limit (ulimit -f) the kernel would kill the process without a word; ignored,
+  // the write fails with EFBIG and the usual error path (message, intact checkpoint) runs.
+  std::signal(SIGXFSZ, SIG_IGN);
   app.set_version_flag("--version", "onsac " ONSAC_VERSION);
 
   onsac::cli::Action action;

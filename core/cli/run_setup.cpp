@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <utility>
 #include <variant>
@@ -111,16 +112,16 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   job->run_dir = run_dir.empty() ? c.run.directory() : run_dir;
 
   const auto plugin_dirs = c.plugins.directories(job->doc.base_directory());
-  // A directory the config names must exist: a typo would otherwise fall back silently to a
-  // plugin of the same name elsewhere on the search path.
+  // A directory (or plugin file) the config names must exist: a typo would otherwise fall back
+  // silently to a plugin of the same name elsewhere on the search path.
   for (const auto& d : plugin_dirs) {
-    if (std::filesystem::is_directory(d)) continue;
+    if (std::filesystem::is_directory(d) || std::filesystem::is_regular_file(d)) continue;
     const config::RawTable root = job->doc.table();
     const toml::node* path = root.get("plugins") ? root.get("plugins")->as_table()->get("path")
                                                  : nullptr;  // (read<JobConfig> checked types)
     problems.push_back(config::Diagnostic{
         path ? config::location_of(path->source(), job->doc.name()) : root.location(),
-        "plugins.path", "plugin directory " + d.string() + " does not exist",
+        "plugins.path", "plugin directory or file " + d.string() + " does not exist",
         "relative entries are relative to the config file's folder; `onsac plugins --verbose` "
         "lists the search path"});
   }
@@ -208,6 +209,42 @@ std::vector<std::string> budget_warnings(const Job& job) {
                   ") > train.total_steps (" + std::to_string(job.schedule.total_steps) +
                   "): no evaluation will run");
   return out;
+}
+
+std::vector<std::string> plugin_warnings(const host::PluginRegistry& registry) {
+  std::vector<std::string> out;
+  for (const host::SearchDir& d : registry.searched())
+    if (d.origin == "ONSAC_PLUGIN_PATH" && !d.path.empty() && !fs::exists(d.path))
+      out.push_back("ONSAC_PLUGIN_PATH names " + d.path.string() + ", which does not exist");
+  // A file the user pointed at that did not load: a plugin of the same name further down the
+  // search path (e.g. the build tree's) would otherwise be used without a word.
+  for (const host::Rejection& r : registry.rejected()) {
+    if (r.shadowed || (r.origin != "config" && r.origin != "ONSAC_PLUGIN_PATH")) continue;
+    out.push_back("plugin file " + r.file.string() + " (from " +
+                  (r.origin == "config" ? std::string("[plugins] path") : r.origin) +
+                  ") was not loaded: " + r.reason +
+                  "; a plugin of the same name elsewhere on the search path is used instead, if "
+                  "there is one");
+  }
+  return out;
+}
+
+std::string plugins_used(const Job& job) {
+  std::vector<std::pair<std::uint32_t, std::string>> wanted = {
+      {ONSAC_PLUGIN_ENVIRONMENT, job.env.plugin}};
+  if (const toml::table* opt = job.resolved["optimizer"].as_table())
+    for (auto&& [role, t] : *opt)
+      if (const toml::table* tt = t.as_table())
+        if (auto name = (*tt)["plugin"].value<std::string>())
+          wanted.emplace_back(ONSAC_PLUGIN_OPTIMIZER, *name);
+  std::string text;
+  std::set<std::string> listed;
+  for (const auto& [kind, name] : wanted) {
+    const host::PluginDescriptor* p = job.registry->try_find(kind, name);
+    if (!p || !listed.insert(p->file.string()).second) continue;
+    text += (text.empty() ? "" : ", ") + p->name + " " + p->version + " (" + p->file.string() + ")";
+  }
+  return text;
 }
 
 void finish_run(const Job& job) {

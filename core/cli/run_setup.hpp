@@ -54,6 +54,11 @@ void write_resolved_config(const Job& job);
 // Budgets that make the run pointless, as warnings: the algorithm's (AlgorithmContext::warnings,
 // e.g. its first update beyond train.total_steps) and the first evaluation's.
 std::vector<std::string> budget_warnings(const Job& job);
+// ONSAC_PLUGIN_PATH entries that do not exist and plugin files from [plugins] path or
+// ONSAC_PLUGIN_PATH that did not load (each with its reason), as warnings.
+std::vector<std::string> plugin_warnings(const host::PluginRegistry& registry);
+// The plugins the run uses (environment, optimizers): "name version (file), ...".
+std::string plugins_used(const Job& job);
 // summary.json and learning_curve.png.
 void finish_run(const Job& job);
 

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -267,7 +268,7 @@ total_step = 10
   EXPECT_EQ(r.exit_code, 2) << r.output;
   for (const char* expected : {"job.toml:9:1: error: train.total_step: unknown key",
                                "job.toml:7:1: error: agent.gamm: unknown key",
-                               "job.toml:3:8: error: plugins.path: plugin directory"})
+                               "job.toml:3:8: error: plugins.path: plugin directory or file"})
     EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
 }
 
@@ -277,10 +278,143 @@ TEST(TrainCommand, AMissingPluginDirectoryIsAConfigError) {
       write_config(dir, std::string(kRandomJob) + "[plugins]\npath = [\"no-such-dir\"]\n");
   const auto r = run_command(train(cfg, dir / "run"));
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("job.toml:11:8: error: plugins.path: plugin directory " +
+  EXPECT_NE(r.output.find("job.toml:11:8: error: plugins.path: plugin directory or file " +
                           (dir / "no-such-dir").string() + " does not exist"),
             std::string::npos)
       << r.output;
+}
+
+// Plugin files the user pointed at (ONSAC_PLUGIN_PATH, [plugins] path) that do not load are
+// warnings naming the file and the reason, never a crash of the run; a path entry that does not
+// exist is a warning too. The run says which plugin files it uses.
+TEST(TrainCommand, BrokenPluginsOnTheUsersPathAreWarningsAndTheRunNamesItsPlugins) {
+  const auto dir = scratch("broken_plugins");
+  const fs::path junk = dir / "junk";
+  fs::create_directories(junk);
+  {  // a truncated copy of a real plugin: dlopen would die of SIGBUS on it
+    std::ifstream in(fs::path(ONSAC_TEST_PLUGIN_ROOT) / "mixed" / "onsac_fixture_good.so",
+                     std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    bytes.resize(bytes.size() / 3);
+    std::ofstream(junk / "cut.so", std::ios::binary) << bytes;
+  }
+  const auto cfg = write_config(dir, kRandomJob);
+  const std::string path = (fs::path(ONSAC_TEST_PLUGIN_ROOT) / "throwing").string() + ":" +
+                           junk.string() + ":" + (dir / "no-such-dir").string();
+  const auto r = run_command("ONSAC_PLUGIN_PATH=" + quoted(path) + " " + train(cfg, dir / "run"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const std::string& expected :
+       {"warning: ONSAC_PLUGIN_PATH names " + (dir / "no-such-dir").string() +
+            ", which does not exist",
+        "warning: plugin file " + (junk / "cut.so").string() +
+            " (from ONSAC_PLUGIN_PATH) was not loaded: cannot be loaded: truncated",
+        std::string("onsac_fixture_tampered_5.so (from ONSAC_PLUGIN_PATH) was not loaded: "
+                    "onsac_plugin_entry threw: the fixture's entry refuses"),
+        std::string("onsac_fixture_tampered_6.so (from ONSAC_PLUGIN_PATH) was not loaded: "
+                    "onsac_plugin_entry threw a non-standard exception"),
+        std::string("onsac train: plugins: mujoco ")})
+    EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+}
+
+// [plugins] path may name a plugin file; an optimizer plugin that fails to create its object is
+// a configuration error at the key that chose it (exit 2, nothing run).
+TEST(TrainCommand, PluginFilesInThePathAndFailingOptimizerPlugins) {
+  const auto dir = scratch("plugin_file");
+  const std::string good =
+      (fs::path(ONSAC_TEST_PLUGIN_ROOT) / "mixed" / "onsac_fixture_good.so").string();
+  const std::string job = R"(algorithm = "onsac"
+[plugins]
+path = [")" + good + R"("]
+[env]
+task = "InvertedPendulum-v5"
+[agent]
+threads = 1
+warmup_steps = 100
+update_after = 100
+critic_updates = 2
+[optimizer.critic]
+plugin = "fixture-sgd"
+[train]
+total_steps = 300
+eval_interval = 0
+plot = false
+)";
+  const auto ok = run_command(train(write_config(dir, job), dir / "run"));
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("fixture-sgd 0.3.1 (" + good + ")"), std::string::npos) << ok.output;
+
+  const auto bad = run_command(train(write_config(dir, job), dir / "r2",
+                                     "--set optimizer.critic.fail=true"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("error: optimizer.critic.plugin: " + good +
+                            ": plugin 'fixture-sgd' failed to create its object: asked to fail"),
+            std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "r2" / "metrics.csv"));
+}
+
+// A NaN stops the run naming the step and the quantity, and says whether a checkpoint is left
+// (and that a resume would repeat the same steps).
+TEST(TrainCommand, ANumericalFailureSaysWhatIsLeftAndWhatToChange) {
+  const auto dir = scratch("nan");
+  const auto cfg = write_config(dir, R"(algorithm = "onsac"
+[env]
+task = "InvertedPendulum-v5"
+[agent]
+threads = 1
+warmup_steps = 500
+update_after = 500
+critic_updates = 10
+[optimizer.critic]
+plugin = "adam"
+learning_rate = 1e30
+[train]
+total_steps = 2000
+eval_interval = 0
+plot = false
+)");
+  const auto none = run_command(train(cfg, dir / "none"));
+  EXPECT_EQ(none.exit_code, 1) << none.output;
+  for (const char* expected : {"stopped: at env step ", "critic 0 loss is nan",
+                               "no checkpoint had been written yet",
+                               "lower the learning rates ([optimizer.*] learning_rate)"})
+    EXPECT_NE(none.output.find(expected), std::string::npos) << expected << "\n" << none.output;
+  EXPECT_FALSE(fs::exists(dir / "none" / "checkpoint.bin"));
+
+  const auto kept = run_command(train(cfg, dir / "kept", "--set train.checkpoint_interval=200"));
+  EXPECT_EQ(kept.exit_code, 1) << kept.output;
+  EXPECT_NE(kept.output.find("the last good checkpoint is kept in " +
+                             (dir / "kept" / "checkpoint.bin").string()),
+            std::string::npos)
+      << kept.output;
+  const auto c = train::Checkpoint::read(dir / "kept" / "checkpoint.bin");  // whole and readable
+  EXPECT_LT(c.get_value<std::uint64_t>("trainer/env_steps"), 2000u);
+}
+
+// Past a file-size limit the writes fail (SIGXFSZ is ignored): the run stops with the system's
+// reason and what is left; once the limit is gone, --resume ends exactly as an uninterrupted run.
+TEST(TrainCommand, AFailedWriteStopsTheRunCleanlyAndItResumes) {
+  const auto dir = scratch("fsize");
+  const auto cfg = write_config(dir, kRandomJob);
+  ASSERT_EQ(run_command(train(cfg, dir / "whole")).exit_code, 0);
+  // 100 blocks (51 200 or 102 400 bytes, by the shell's unit): metrics.jsonl outgrows it after
+  // the first checkpoint (3000 steps, about 40 KB) and before the end (about 130 KB).
+  const auto r = run_command("ulimit -f 100; " + train(cfg, dir / "limited"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  for (const std::string& expected :
+       {std::string("File too large"), std::string("the last checkpoint is intact"),
+        "onsac train --resume " + (dir / "limited").string()})
+    EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
+  const auto resumed =
+      run_command(quoted(kOnsac) + " train --resume " + quoted((dir / "limited").string()));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_EQ(metrics_without_time(dir / "whole"), metrics_without_time(dir / "limited"));
+
+  // Before any checkpoint (a limit below the first one's metrics): nothing to resume, said so.
+  const auto early = run_command("ulimit -f 8; " + train(cfg, dir / "early"));
+  EXPECT_EQ(early.exit_code, 1) << early.output;
+  EXPECT_NE(early.output.find("no checkpoint had been written yet"), std::string::npos)
+      << early.output;
 }
 
 TEST(TrainCommand, WarnsWhenTheBudgetEndsBeforeTheFirstUpdateOrEvaluation) {

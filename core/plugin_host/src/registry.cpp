@@ -4,10 +4,13 @@
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
 
+#include <elf.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -106,6 +109,59 @@ std::string check_params(const onsac_plugin_info& info) {
   return {};
 }
 
+// A file whose headers promise more bytes than it has (a truncated copy, an interrupted
+// download or build) must never reach dlopen: mapping past its end kills the process with SIGBUS
+// before any message. Checks the ELF header, the program and section header tables and that every
+// loadable segment lies inside the file. Returns the reason, or "" when the file looks whole
+// (non-ELF files are left to dlopen, which refuses them with a message).
+std::string truncated_elf(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return {};
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
+  Elf64_Ehdr eh{};
+  if (!in.read(reinterpret_cast<char*>(&eh), sizeof eh))
+    return size >= SELFMAG && std::memcmp(&eh, ELFMAG, SELFMAG) == 0
+               ? "truncated: " + std::to_string(size) + " bytes, not even a whole ELF header"
+               : std::string();
+  if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64)
+    return {};
+  const auto past_end = [&](std::uint64_t off, std::uint64_t n, const char* what) {
+    if (off <= size && n <= size - off) return std::string();
+    return "truncated: its " + std::string(what) + " ends at byte " + std::to_string(off + n) +
+           ", the file has " + std::to_string(size) + " bytes";
+  };
+  if (auto r = past_end(eh.e_phoff, std::uint64_t{eh.e_phnum} * eh.e_phentsize,
+                        "program header table");
+      !r.empty())
+    return r;
+  if (eh.e_shoff != 0)
+    if (auto r = past_end(eh.e_shoff, std::uint64_t{eh.e_shnum} * eh.e_shentsize,
+                          "section header table");
+        !r.empty())
+      return r;
+  if (eh.e_phentsize != sizeof(Elf64_Phdr)) return {};
+  for (int i = 0; i < eh.e_phnum; ++i) {
+    Elf64_Phdr ph{};
+    in.seekg(static_cast<std::streamoff>(eh.e_phoff + static_cast<std::uint64_t>(i) * sizeof ph));
+    if (!in.read(reinterpret_cast<char*>(&ph), sizeof ph)) return "unreadable program header";
+    if (ph.p_type != PT_LOAD) continue;
+    if (auto r = past_end(ph.p_offset, ph.p_filesz, "loadable segment"); !r.empty()) return r;
+  }
+  return {};
+}
+
+// Boost.DLL appends the errno of the failed call to dlopen's own message; after dlopen that is a
+// leftover (often "Bad file descriptor") that only confuses.
+std::string load_error(std::string what) {
+  for (const char* tail : {": Bad file descriptor", ": Success"})
+    if (what.size() > std::strlen(tail) &&
+        what.compare(what.size() - std::strlen(tail), std::string::npos, tail) == 0)
+      what.erase(what.size() - std::strlen(tail));
+  return what;
+}
+
 }  // namespace
 
 bool PluginDescriptor::has_capability(std::string_view capability) const noexcept {
@@ -126,12 +182,15 @@ std::vector<SearchDir> search_path(std::span<const fs::path> first, std::string_
 
 PluginDescriptor inspect(const fs::path& file) {
   const std::string where = file.string();
+  if (const std::string t = truncated_elf(file); !t.empty())
+    throw PluginError(where + ": cannot be loaded: " + t +
+                      "; rebuild or reinstall the plugin (or remove the file)");
   auto library = std::make_shared<boost::dll::shared_library>();
   try {
     library->load(boost::dll::fs::path(where),
                   boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
   } catch (const std::exception& e) {
-    throw PluginError(where + ": cannot be loaded: " + e.what());
+    throw PluginError(where + ": cannot be loaded: " + load_error(e.what()));
   }
   {
     std::lock_guard lock(keep_alive_mutex());
@@ -142,7 +201,20 @@ PluginDescriptor inspect(const fs::path& file) {
                       ": not an onsac plugin: it exports no '" ONSAC_PLUGIN_ENTRY_SYMBOL
                       "' symbol (define one with ONSAC_PLUGIN from <onsac/plugin_sdk.hpp>)");
   auto entry = library->get<const onsac_plugin_info*()>(ONSAC_PLUGIN_ENTRY_SYMBOL);
-  const onsac_plugin_info* info = entry();
+  // The entry function is the plugin's code: an exception out of it must stay this file's
+  // rejection, not end the scan (or the process).
+  const onsac_plugin_info* info = nullptr;
+  try {
+    info = entry();
+  } catch (const std::exception& e) {
+    throw PluginError(where + ": " ONSAC_PLUGIN_ENTRY_SYMBOL " threw: " + e.what() +
+                      " (the entry function must only return its record; see ONSAC_PLUGIN in "
+                      "<onsac/plugin_sdk.hpp>)");
+  } catch (...) {
+    throw PluginError(where + ": " ONSAC_PLUGIN_ENTRY_SYMBOL
+                              " threw a non-standard exception (the entry function must only "
+                              "return its record; see ONSAC_PLUGIN in <onsac/plugin_sdk.hpp>)");
+  }
   if (info == nullptr)
     throw PluginError(where + ": " ONSAC_PLUGIN_ENTRY_SYMBOL " returned no record");
 
@@ -156,7 +228,8 @@ PluginDescriptor inspect(const fs::path& file) {
   if (info->info_size != sizeof(onsac_plugin_info))
     throw PluginError(where + ": onsac_plugin_info size mismatch: plugin " +
                       std::to_string(info->info_size) + " bytes, host " +
-                      std::to_string(sizeof(onsac_plugin_info)) + " bytes");
+                      std::to_string(sizeof(onsac_plugin_info)) +
+                      " bytes; rebuild the plugin against this onsac SDK");
   const std::string compiler = info->compiler ? info->compiler : "";
   if (compiler != ONSAC_COMPILER_ID)
     throw PluginError(where + ": compiler mismatch: the plugin was built with '" + compiler +
@@ -219,9 +292,10 @@ void PluginRegistry::scan(std::vector<SearchDir> path) {
       try {
         PluginDescriptor d = inspect(file);
         if (const PluginDescriptor* first = try_find(d.kind, d.name)) {
-          rejected_.push_back({file, std::string("shadowed: the ") + kind_name(d.kind) +
-                                         " plugin '" + d.name + "' was already found in " +
-                                         first->file.string()});
+          rejected_.push_back({file,
+                               std::string("shadowed: the ") + kind_name(d.kind) + " plugin '" +
+                                   d.name + "' was already found in " + first->file.string(),
+                               searched_.back().origin, true});
           continue;
         }
         plugins_.push_back(std::move(d));
@@ -230,7 +304,7 @@ void PluginRegistry::scan(std::vector<SearchDir> path) {
         std::string reason = e.what();
         const std::string prefix = file.string() + ": ";
         if (reason.rfind(prefix, 0) == 0) reason.erase(0, prefix.size());
-        rejected_.push_back({file, std::move(reason)});
+        rejected_.push_back({file, std::move(reason), searched_.back().origin, false});
       }
     }
   }

@@ -5,6 +5,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -145,6 +147,48 @@ TEST(PluginRegistry, InspectSingleFileAndDirectFileEntriesInThePath) {
   PluginRegistry reg({{fs::path(ONSAC_TEST_GOOD_PLUGIN), "config"}});
   EXPECT_EQ(reg.plugins().size(), 1u);
   EXPECT_THROW(inspect(kRoot / "mixed" / "garbage.so"), PluginError);
+}
+
+// A truncated copy of a good plugin (an interrupted copy or download) is refused by name before
+// dlopen, which would map past the file's end and die of SIGBUS; likewise at any cut.
+TEST(PluginRegistry, TruncatedLibraryIsRefusedByNameNotLoaded) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "onsac_truncated_plugins";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ifstream in(ONSAC_TEST_GOOD_PLUGIN, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 4096u);
+  for (const double cut : {0.1, 0.25, 0.5, 0.75, 0.99}) {
+    const fs::path f = dir / ("cut" + std::to_string(static_cast<int>(cut * 100)) + ".so");
+    std::ofstream(f, std::ios::binary)
+        .write(bytes.data(), static_cast<std::streamsize>(static_cast<double>(bytes.size()) * cut));
+  }
+  PluginRegistry reg({{dir, "config"}});
+  EXPECT_TRUE(reg.plugins().empty());
+  ASSERT_EQ(reg.rejected().size(), 5u);
+  for (const Rejection& r : reg.rejected()) {
+    EXPECT_NE(r.reason.find("truncated"), std::string::npos) << r.file << ": " << r.reason;
+    EXPECT_NE(r.reason.find("the file has "), std::string::npos) << r.reason;
+    EXPECT_EQ(r.origin, "config");
+    EXPECT_FALSE(r.shadowed);
+  }
+  fs::remove_all(dir);
+}
+
+// An entry function that throws (anything) is that file's rejection; the scan goes on.
+TEST(PluginRegistry, ThrowingEntryFunctionIsARejectionNotACrash) {
+  PluginRegistry reg({{kRoot / "throwing", "ONSAC_PLUGIN_PATH"}, {kRoot / "mixed", "test"}});
+  EXPECT_NE(reg.try_find(ONSAC_PLUGIN_OPTIMIZER, "fixture-sgd"), nullptr);
+  const Rejection* std_ex = rejection_of(reg, "onsac_fixture_tampered_5.so");
+  ASSERT_NE(std_ex, nullptr);
+  EXPECT_NE(std_ex->reason.find("onsac_plugin_entry threw: the fixture's entry refuses"),
+            std::string::npos)
+      << std_ex->reason;
+  EXPECT_EQ(std_ex->origin, "ONSAC_PLUGIN_PATH");
+  const Rejection* other = rejection_of(reg, "onsac_fixture_tampered_6.so");
+  ASSERT_NE(other, nullptr);
+  EXPECT_NE(other->reason.find("threw a non-standard exception"), std::string::npos)
+      << other->reason;
 }
 
 TEST(SearchPath, OrderIsConfigThenEnvironmentThenBuildThenInstall) {

@@ -37,10 +37,11 @@ void write_all(int fd, const std::byte* data, std::size_t n, const fs::path& fil
     const ssize_t w = ::write(fd, data, n);
     if (w < 0) {
       if (errno == EINTR) continue;
+      const int err = errno;
       throw CheckpointError(sys_error("cannot write", file) +
-                            (errno == ENOSPC ? " (the disk is full; free space and resume the run "
-                                               "with --resume: the previous checkpoint is intact)"
-                                             : ""));
+                            (err == ENOSPC  ? " (the disk is full)"
+                             : err == EFBIG ? " (the file size limit is reached: ulimit -f)"
+                                            : ""));
     }
     data += w;
     n -= static_cast<std::size_t>(w);

@@ -1,7 +1,12 @@
 #include <onsac/train/metrics.hpp>
 
+#include <onsac/train/checkpoint.hpp>
+
+#include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -16,21 +21,23 @@ std::string format_double(double x) {
 
 namespace {
 
-// Keeps the header and the rows whose first field (the counter) is <= limit.
+// Keeps the header and the whole rows (as many fields as the header) whose first field (the
+// counter) is <= limit; a row torn by a crash or a full disk is dropped. Rewritten atomically.
 void truncate_csv(const fs::path& file, std::int64_t limit) {
   std::ifstream in(file);
   if (!in) return;
   std::string header, line, kept;
   std::getline(in, header);
-  while (std::getline(in, line)) {
+  const auto fields = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+  while (std::getline(in, line) && !in.eof()) {  // a last line without its newline is torn
+    if (fields(line) != fields(header)) continue;
     const std::string first = line.substr(0, line.find(','));
     double counter = 0;
-    std::from_chars(first.data(), first.data() + first.size(), counter);
-    if (counter <= static_cast<double>(limit)) kept += line + "\n";
+    const auto r = std::from_chars(first.data(), first.data() + first.size(), counter);
+    if (r.ec == std::errc() && counter <= static_cast<double>(limit)) kept += line + "\n";
   }
   in.close();
-  std::ofstream out(file, std::ios::trunc);
-  out << header << "\n" << kept;
+  write_file_atomically(file, header + "\n" + kept);
 }
 
 void truncate_jsonl(const fs::path& file, const std::string& first_key, std::int64_t limit) {
@@ -38,16 +45,15 @@ void truncate_jsonl(const fs::path& file, const std::string& first_key, std::int
   if (!in) return;
   std::string line, kept;
   const std::string prefix = "{\"" + first_key + "\":";
-  while (std::getline(in, line)) {
-    if (line.rfind(prefix, 0) != 0) continue;
+  while (std::getline(in, line) && !in.eof()) {
+    if (line.rfind(prefix, 0) != 0 || line.back() != '}') continue;
     const char* p = line.data() + prefix.size();
     double counter = 0;
-    std::from_chars(p, line.data() + line.size(), counter);
-    if (counter <= static_cast<double>(limit)) kept += line + "\n";
+    const auto r = std::from_chars(p, line.data() + line.size(), counter);
+    if (r.ec == std::errc() && counter <= static_cast<double>(limit)) kept += line + "\n";
   }
   in.close();
-  std::ofstream out(file, std::ios::trunc);
-  out << kept;
+  write_file_atomically(file, kept);
 }
 
 }  // namespace
@@ -96,11 +102,15 @@ void MetricsLog::write(const std::vector<double>& values) {
   json += "}";
   csv_ << csv << "\n";
   jsonl_ << json << "\n";
+  errno = 0;
   csv_.flush();
   jsonl_.flush();
-  if (!csv_ || !jsonl_)
-    throw std::runtime_error("cannot write metrics to " + csv_path_.parent_path().string() +
-                             " (disk full?)");
+  if (!csv_ || !jsonl_) {
+    const int err = errno;
+    throw std::runtime_error("cannot write " + (!csv_ ? csv_path_ : jsonl_path_).string() + ": " +
+                             (err ? std::strerror(err) : "write error") +
+                             (err == ENOSPC ? " (the disk is full)" : ""));
+  }
 }
 
 }  // namespace onsac::train

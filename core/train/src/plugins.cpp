@@ -27,11 +27,24 @@ std::shared_ptr<Optimizer> make_optimizer(const host::PluginRegistry& registry,
   const config::ResolvedParams params =
       config::resolve_params(section, plugin.params.data(), plugin.params.size());
   onsac_create_request request{params.data(), params.size(), static_cast<uint64_t>(n), nullptr};
-  std::shared_ptr<Optimizer> opt = host::create<Optimizer>(plugin, request);
+  // A plugin that cannot make the object, or makes a wrong one, is reported at the config key
+  // that chose it (as an environment plugin's failure is), before anything runs.
+  const auto refuse = [&](const std::string& what) {
+    throw config::ConfigError(config::Diagnostic{
+        section.plugin_location(), section.plugin_key(), what,
+        "check the plugin's settings in this table (`onsac plugins --verbose` lists them) or "
+        "choose another plugin"});
+  };
+  std::shared_ptr<Optimizer> opt;
+  try {
+    opt = host::create<Optimizer>(plugin, request);
+  } catch (const host::PluginError& e) {
+    refuse(e.what());
+  }
   if (opt->size() != n)
-    throw host::PluginError(plugin.file.string() + ": optimizer '" + plugin.name +
-                            "' was asked for " + std::to_string(n) + " parameters and reports " +
-                            std::to_string(opt->size()));
+    refuse(plugin.file.string() + ": optimizer '" + plugin.name + "' was asked for " +
+           std::to_string(n) + " parameters and reports " + std::to_string(opt->size()) +
+           " (a faulty plugin)");
   if (resolved) {
     *resolved = params.table().copy();
     resolved->insert_or_assign("plugin", section.plugin);

@@ -75,6 +75,17 @@ namespace {
 std::atomic<int> g_signal{0};
 struct sigaction g_old_int, g_old_term;
 
+bool g_installed_int = false, g_installed_term = false;
+
+// Said at once (an iteration of the reference setting takes tens of seconds), with write(2): the
+// one output call a signal handler may make.
+constexpr char kAckInt[] =
+    "\nonsac: stop requested (SIGINT): the checkpoint is written when the current iteration "
+    "ends; send it again to stop at once without one\n";
+constexpr char kAckTerm[] =
+    "\nonsac: stop requested (SIGTERM): the checkpoint is written when the current iteration "
+    "ends; send it again to stop at once without one\n";
+
 extern "C" void on_stop_signal(int sig) {
   if (g_signal.load() == sig) {  // second time: give up at once
     std::signal(sig, SIG_DFL);
@@ -82,21 +93,33 @@ extern "C" void on_stop_signal(int sig) {
     return;
   }
   g_signal.store(sig);
+  const char* msg = sig == SIGINT ? kAckInt : kAckTerm;
+  const std::size_t n = sig == SIGINT ? sizeof kAckInt - 1 : sizeof kAckTerm - 1;
+  [[maybe_unused]] const auto written = ::write(STDERR_FILENO, msg, n);
+}
+
+// Installs the handler for sig unless the process was started with sig ignored (e.g. a
+// background job of a non-interactive shell, or under nohup-like launchers): that choice stays.
+bool install(int sig, struct sigaction& old) {
+  sigaction(sig, nullptr, &old);
+  if (old.sa_handler == SIG_IGN) return false;
+  struct sigaction sa = {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(sig, &sa, nullptr);
+  return true;
 }
 }  // namespace
 
 StopSignal::StopSignal() {
   g_signal.store(0);
-  struct sigaction sa = {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &g_old_int);
-  sigaction(SIGTERM, &sa, &g_old_term);
+  g_installed_int = install(SIGINT, g_old_int);
+  g_installed_term = install(SIGTERM, g_old_term);
 }
 
 StopSignal::~StopSignal() {
-  sigaction(SIGINT, &g_old_int, nullptr);
-  sigaction(SIGTERM, &g_old_term, nullptr);
+  if (g_installed_int) sigaction(SIGINT, &g_old_int, nullptr);
+  if (g_installed_term) sigaction(SIGTERM, &g_old_term, nullptr);
 }
 
 bool StopSignal::requested() const noexcept { return g_signal.load() != 0; }

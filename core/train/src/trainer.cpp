@@ -174,10 +174,42 @@ RunOutcome Trainer::run(bool resume) {
   Progress progress(schedule_.total_steps, stderr, schedule_.progress_interval);
   StopSignal stop;
 
+  // What a failed run leaves behind, for its message.
+  const fs::path checkpoint_file = dir_ / kCheckpointFile;
+  const auto numerical_stop = [&](const NumericalError& e) {
+    progress.finish("");
+    return NumericalError(
+        "at env step " + std::to_string(algo_.env_steps()) + " (iteration " +
+        std::to_string(iteration_ + 1) + "): " + e.what() + "; " +
+        (fs::exists(checkpoint_file)
+             ? "the last good checkpoint is kept in " + checkpoint_file.string()
+             : std::string("no checkpoint had been written yet")) +
+        ". A resume would repeat the same steps: lower the learning rates ([optimizer.*] "
+        "learning_rate) or check the task and its engine settings, and start a new run");
+  };
+  const auto io_failure = [&](const std::exception& e) {
+    progress.finish("");
+    return CheckpointError(
+        std::string(e.what()) + "; " +
+        (fs::exists(checkpoint_file)
+             ? "the last checkpoint is intact: free space (or fix the directory), then continue "
+               "with: onsac train --resume " +
+                   dir_.string()
+             : std::string("no checkpoint had been written yet: free space (or fix the "
+                           "directory), then start the run again")));
+  };
+  const auto save = [&] {
+    try {
+      write_checkpoint();
+    } catch (const std::exception& e) {
+      throw io_failure(e);
+    }
+  };
+
   std::vector<double> algo_row(n_algo), row(cols.size());
   while (algo_.env_steps() < schedule_.total_steps) {
     if (stop.requested()) {
-      write_checkpoint();
+      save();
       progress.finish("stopped by signal " + std::to_string(stop.signal_number()) + " at " +
                       std::to_string(algo_.env_steps()) +
                       " env steps; checkpoint written. Continue with: onsac train --resume " +
@@ -190,11 +222,7 @@ RunOutcome Trainer::run(bool resume) {
     try {
       algo_.iterate(algo_row);
     } catch (const NumericalError& e) {
-      progress.finish("");
-      throw NumericalError("at env step " + std::to_string(algo_.env_steps()) + " (iteration " +
-                           std::to_string(iteration_ + 1) + "): " + e.what() +
-                           "; the last good checkpoint is kept in " +
-                           (dir_ / kCheckpointFile).string());
+      throw numerical_stop(e);
     }
     ++iteration_;
     const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -208,13 +236,21 @@ RunOutcome Trainer::run(bool resume) {
     std::copy(algo_row.begin(), algo_row.end(), row.begin() + kHead.size());
     row[cols.size() - 1] = dt > 0 ? static_cast<double>(steps - steps_before) / dt : kNaN;
     if (schedule_.eval_interval > 0 && steps >= next_eval_) {
-      evaluate_into(row, eval_col);
+      try {
+        evaluate_into(row, eval_col);
+      } catch (const NumericalError& e) {
+        throw numerical_stop(e);
+      }
       while (next_eval_ <= steps) next_eval_ += schedule_.eval_interval;
     }
-    log.write(row);
+    try {
+      log.write(row);
+    } catch (const std::exception& e) {
+      throw io_failure(e);
+    }
     if (schedule_.checkpoint_interval > 0 && steps >= next_checkpoint_) {
       while (next_checkpoint_ <= steps) next_checkpoint_ += schedule_.checkpoint_interval;
-      write_checkpoint();
+      save();
     }
     std::string extra = algo_.progress_text();
     if (std::isfinite(last_eval_return_)) {
@@ -224,7 +260,7 @@ RunOutcome Trainer::run(bool resume) {
     }
     progress.update(steps, extra);
   }
-  write_checkpoint();
+  save();
   char buf[128];
   std::snprintf(buf, sizeof buf, "done: %llu env steps in %s",
                 static_cast<unsigned long long>(algo_.env_steps()),

@@ -66,6 +66,30 @@ TEST(MetricsLog, ResumeDropsRowsAfterTheCheckpoint) {
       "{\"env_steps\":400,\"x\":40}\n");
 }
 
+// A crash or a full disk can leave a torn last row (even one cut inside its counter); a resume
+// keeps only whole rows, so the log stays parseable.
+TEST(MetricsLog, ResumeDropsTornRows) {
+  const auto dir = scratch_dir("torn");
+  {
+    MetricsLog log(dir, {"env_steps", "x"});
+    for (int s = 1; s <= 3; ++s) log.write({s * 100.0, s * 1.0});
+  }
+  std::ofstream(dir / "metrics.csv", std::ios::app) << "1";  // "1" of "1000,...": no newline
+  std::ofstream(dir / "metrics.jsonl", std::ios::app) << "{\"env_steps\":1";
+  {
+    MetricsLog log(dir, {"env_steps", "x"}, 300);
+    log.write({400, 4});
+  }
+  EXPECT_EQ(slurp(dir / "metrics.csv"), "env_steps,x\n100,1\n200,2\n300,3\n400,4\n");
+  EXPECT_EQ(slurp(dir / "metrics.jsonl"),
+            "{\"env_steps\":100,\"x\":1}\n{\"env_steps\":200,\"x\":2}\n"
+            "{\"env_steps\":300,\"x\":3}\n{\"env_steps\":400,\"x\":4}\n");
+  // A row with the wrong number of fields (a torn line followed by others) is dropped as well.
+  std::ofstream(dir / "metrics.csv", std::ios::app) << "5\n";
+  { MetricsLog log(dir, {"env_steps", "x"}, 400); }
+  EXPECT_EQ(slurp(dir / "metrics.csv"), "env_steps,x\n100,1\n200,2\n300,3\n400,4\n");
+}
+
 TEST(MetricsLog, WrongRowWidthIsAnError) {
   MetricsLog log(scratch_dir("c"), {"a", "b"});
   EXPECT_THROW(log.write({1.0}), std::invalid_argument);

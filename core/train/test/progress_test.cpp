@@ -43,12 +43,36 @@ TEST(Progress, PlainOutputWritesWholeLinesAndFinishes) {
   EXPECT_EQ(out.substr(out.size() - 5), "done\n");
 }
 
-TEST(StopSignal, SigtermBecomesAFlag) {
+TEST(StopSignal, SigtermBecomesAFlagAndIsAcknowledgedAtOnce) {
   StopSignal stop;
   EXPECT_FALSE(stop.requested());
+  ::testing::internal::CaptureStderr();
   std::raise(SIGTERM);
+  const std::string said = ::testing::internal::GetCapturedStderr();
   EXPECT_TRUE(stop.requested());
   EXPECT_EQ(stop.signal_number(), SIGTERM);
+  EXPECT_NE(said.find("stop requested (SIGTERM): the checkpoint is written when the current "
+                      "iteration ends; send it again to stop at once without one"),
+            std::string::npos)
+      << said;
+}
+
+// A process started with SIGINT ignored (a background job of a script) keeps ignoring it.
+TEST(StopSignal, AnIgnoredSignalStaysIgnored) {
+  struct sigaction ign = {}, before = {}, during = {}, after = {};
+  ign.sa_handler = SIG_IGN;
+  sigemptyset(&ign.sa_mask);
+  sigaction(SIGINT, &ign, &before);
+  {
+    StopSignal stop;
+    sigaction(SIGINT, nullptr, &during);
+    std::raise(SIGINT);
+    EXPECT_FALSE(stop.requested());
+  }
+  sigaction(SIGINT, nullptr, &after);
+  sigaction(SIGINT, &before, nullptr);
+  EXPECT_EQ(during.sa_handler, SIG_IGN);
+  EXPECT_EQ(after.sa_handler, SIG_IGN);
 }
 
 }  // namespace

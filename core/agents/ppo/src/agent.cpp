@@ -142,8 +142,8 @@ PpoAgent::PpoAgent(const PpoConfig& config, std::vector<std::unique_ptr<env::Env
 }
 
 void PpoAgent::numerical(const std::string& what, double value) const {
-  throw train::NumericalError("PPO: " + what + " is " + nonfinite_name(value) + " (iteration " +
-                              std::to_string(iterations_) + ")");
+  // The trainer's message names the env step and the iteration.
+  throw train::NumericalError("PPO: " + what + " is " + nonfinite_name(value));
 }
 
 void PpoAgent::start_episode(EnvSlot& s, std::size_t e) {

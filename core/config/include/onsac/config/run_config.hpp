@@ -36,7 +36,8 @@ struct PluginsSection {
 
   template <class V>
   void visit(V& v) {
-    v("path", path, "extra plugin directories, searched first (relative to the config file)");
+    v("path", path,
+      "extra plugin directories or .so files, searched first (relative to the config file)");
   }
   // The directories with relative entries resolved against `base` (Document::base_directory()).
   std::vector<std::filesystem::path> directories(const std::filesystem::path& base) const;

@@ -70,6 +70,8 @@ struct PluginDescriptor {
 struct Rejection {
   std::filesystem::path file;
   std::string reason;
+  std::string origin;     // the SearchDir's origin of the file ("config", "ONSAC_PLUGIN_PATH", ...)
+  bool shadowed = false;  // a valid plugin whose kind and name an earlier file already has
 };
 
 // Loads one file and runs the handshake. Throws PluginError naming the file and the reason.
