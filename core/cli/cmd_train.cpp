@@ -124,7 +124,8 @@ int run_train(const TrainOptions& o) {
   toml::table fixed = job->resolved;
   fixed.erase("train");
   if (auto* run = fixed["run"].as_table()) run->erase("out");
-  trainer.set_fixed_config(config::format_toml(fixed));
+  // agent.threads may change as well: the kernels give the same bits on any number of threads.
+  trainer.set_fixed_config(config::format_toml(fixed), {"agent.threads"});
   try {
     const auto outcome = trainer.run(resume);
     if (outcome == train::RunOutcome::kInterrupted) return kRunFailure;

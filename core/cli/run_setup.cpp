@@ -32,6 +32,25 @@ std::string toml_string(const std::string& s) {
   return text.substr(text.find('=') + 2);
 }
 
+namespace {
+// The observation layout switches of a task (Gymnasium v5's *_observation keys): they define the
+// policy's input, so evaluation keeps the trained values.
+template <class P>
+void keep_observation_layout(P& fresh, const P& trained) {
+  if constexpr (requires { fresh.exclude_current_positions_from_observation; })
+    fresh.exclude_current_positions_from_observation =
+        trained.exclude_current_positions_from_observation;
+  if constexpr (requires { fresh.include_cinert_in_observation; })
+    fresh.include_cinert_in_observation = trained.include_cinert_in_observation;
+  if constexpr (requires { fresh.include_cvel_in_observation; })
+    fresh.include_cvel_in_observation = trained.include_cvel_in_observation;
+  if constexpr (requires { fresh.include_qfrc_actuator_in_observation; })
+    fresh.include_qfrc_actuator_in_observation = trained.include_qfrc_actuator_in_observation;
+  if constexpr (requires { fresh.include_cfrc_ext_in_observation; })
+    fresh.include_cfrc_ext_in_observation = trained.include_cfrc_ext_in_observation;
+}
+}  // namespace
+
 env::EnvConfig evaluation_env(const env::EnvConfig& training, bool task_defaults) {
   env::EnvConfig e = training;
   // Evaluation measures the nominal task: a training perturbation (domain randomisation) is not
@@ -46,6 +65,7 @@ env::EnvConfig evaluation_env(const env::EnvConfig& training, bool task_defaults
         fresh.xml_file = trained.xml_file;
         fresh.frame_skip = trained.frame_skip;
         fresh.max_episode_steps = trained.max_episode_steps;
+        keep_observation_layout(fresh, trained);
       },
       e.task);
   return e;
@@ -134,7 +154,20 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
   if (env_ok) {
     env_ok = passes([&] {
       try {
-        (void)env::make_env(job->env, *job->registry, job->seed);
+        const auto train_env = env::make_env(job->env, *job->registry, job->seed);
+        // The evaluation env (the task's default reward) must show the policy the same
+        // observation and take the same actions.
+        const auto eval_env = env::make_env(evaluation_env(job->env, true), *job->registry, 0);
+        if (eval_env->observation_size() != train_env->observation_size() ||
+            eval_env->action_size() != train_env->action_size())
+          throw config::ConfigError(config::Diagnostic{
+              job->env.plugin_where, "env.task",
+              "the evaluation env (the task with its default reward) has " +
+                  std::to_string(eval_env->observation_size()) + " observations and " +
+                  std::to_string(eval_env->action_size()) + " actions, the training env " +
+                  std::to_string(train_env->observation_size()) + " and " +
+                  std::to_string(train_env->action_size()),
+              "an internal error of the evaluation set-up: please report it with this config"});
       } catch (const host::PluginError& e) {
         throw config::ConfigError(
             config::Diagnostic{job->env.plugin_where, "env.plugin", e.what(), {}});

@@ -23,7 +23,7 @@ namespace onsac::test {
 
 // Columns that measure time: wall_time and every rate (*_per_s).
 inline bool is_time_column(const std::string& name) {
-  return name == "wall_time" ||
+  return name == "wall_time" || name.rfind("time_", 0) == 0 ||  // ON-SAC's time_collect, ...
          (name.size() > 6 && name.compare(name.size() - 6, 6, "_per_s") == 0);
 }
 

@@ -233,6 +233,45 @@ TEST(TrainCommand, ResumeRefusesAnEditedConfigButExtendsTheBudget) {
   EXPECT_NE(r.output.find("done: 12"), std::string::npos) << r.output;
 }
 
+// agent.threads may change on --resume (another machine): the result is bitwise that of an
+// uninterrupted run on the original thread count.
+TEST(TrainCommand, ResumeOnAnotherThreadCountGivesTheSameRun) {
+  const auto dir = scratch("resume_threads");
+  const std::string job = R"(algorithm = "onsac"
+[env]
+task = "InvertedPendulum-v5"
+[agent]
+threads = 1
+warmup_steps = 300
+update_after = 300
+critic_updates = 5
+[train]
+total_steps = 1000
+eval_interval = 500
+eval_episodes = 2
+checkpoint_interval = 500
+plot = false
+)";
+  const auto cfg = write_config(dir, job);
+  ASSERT_EQ(run_command(train(cfg, dir / "whole", "--set train.total_steps=2000")).exit_code, 0);
+  const fs::path run = dir / "run";
+  ASSERT_EQ(run_command(train(cfg, run)).exit_code, 0);
+  std::ifstream in(run / "config.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"threads = 1", "threads = 2"},
+                                 {"total_steps = 1000", "total_steps = 2000"}}) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  std::ofstream(run / "config.toml") << text;
+  const auto r = run_command(quoted(kOnsac) + " train --resume " + quoted(run.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(metrics_without_time(dir / "whole"), metrics_without_time(run));
+}
+
 TEST(TrainCommand, BadSeedsAndUnwritableRunDirectoriesAreUsageErrors) {
   const auto dir = scratch("seed_out");
   const auto cfg = write_config(dir, kRandomJob);
@@ -415,6 +454,27 @@ TEST(TrainCommand, AFailedWriteStopsTheRunCleanlyAndItResumes) {
   EXPECT_EQ(early.exit_code, 1) << early.output;
   EXPECT_NE(early.output.find("no checkpoint had been written yet"), std::string::npos)
       << early.output;
+}
+
+// Evaluation uses the task's default reward but the trained observation layout (the policy's
+// input): a run with a non-default layout evaluates (the set-up refuses a mismatch of sizes).
+TEST(TrainCommand, EvaluationKeepsTheTrainedObservationLayout) {
+  const auto dir = scratch("layout");
+  const auto job = [](const std::string& task) {
+    return "algorithm = \"random\"\n[env.task]\n" + task +
+           "[train]\ntotal_steps = 600\neval_interval = 300\neval_episodes = 1\nplot = false\n";
+  };
+  for (const std::string& task :
+       {std::string("id = \"Hopper-v5\"\nexclude_current_positions_from_observation = false\n"),
+        std::string("id = \"Humanoid-v5\"\ninclude_cinert_in_observation = false\n"
+                    "include_cfrc_ext_in_observation = false\n")}) {
+    const auto r = run_command(train(write_config(dir, job(task)), dir / "run", "--force"));
+    ASSERT_EQ(r.exit_code, 0) << task << "\n" << r.output;
+    std::ifstream in(dir / "run" / "summary.json");
+    const std::string summary((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+    EXPECT_NE(summary.find("\"final_eval_return\":"), std::string::npos) << summary;
+  }
 }
 
 TEST(TrainCommand, WarnsWhenTheBudgetEndsBeforeTheFirstUpdateOrEvaluation) {

@@ -98,7 +98,8 @@ void Trainer::check_config(const Checkpoint& c) const {
   const std::string stored(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   if (stored == fixed_config_) return;
   // Lines as full key paths ("agent.gamma = 0.995"): the text is TOML with one key per line.
-  const auto lines = [](const std::string& text) {
+  // The free keys are left out.
+  const auto lines = [&](const std::string& text) {
     std::vector<std::string> v;
     std::istringstream in(text);
     std::string table;
@@ -108,11 +109,15 @@ void Trainer::check_config(const Checkpoint& c) const {
         table = l.substr(1, l.find(']') - 1) + ".";
         continue;
       }
-      v.push_back(table + l);
+      const std::string line = table + l;
+      const std::string key = line.substr(0, line.find(" ="));
+      if (std::find(free_keys_.begin(), free_keys_.end(), key) == free_keys_.end())
+        v.push_back(line);
     }
     return v;
   };
   const auto was = lines(stored), now = lines(fixed_config_);
+  if (was == now) return;
   std::string diff;
   for (const auto& l : was)
     if (std::find(now.begin(), now.end(), l) == now.end()) diff += "\n  checkpoint: " + l;
@@ -120,7 +125,9 @@ void Trainer::check_config(const Checkpoint& c) const {
     if (std::find(was.begin(), was.end(), l) == was.end()) diff += "\n  now:        " + l;
   throw ConfigChangedError(
       "the configuration of " + dir_.string() +
-      " changed since its checkpoint was written (only [train] may change on --resume):" + diff +
+      " changed since its checkpoint was written (only [train] and agent.threads may change on "
+      "--resume):" +
+      diff +
       "\nrestore those values, or start a new run with --config");
 }
 

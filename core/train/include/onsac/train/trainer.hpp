@@ -74,7 +74,12 @@ class Trainer {
   // The run's configuration as text (what must not change when it resumes): stored in every
   // checkpoint; run(true) throws ConfigChangedError, naming the lines, when it differs from the
   // stored one. Empty (the default): neither stored nor checked.
-  void set_fixed_config(std::string text) { fixed_config_ = std::move(text); }
+  // `free`: full key paths ("agent.threads") that may differ too (settings that cannot change
+  // the results).
+  void set_fixed_config(std::string text, std::vector<std::string> free = {}) {
+    fixed_config_ = std::move(text);
+    free_keys_ = std::move(free);
+  }
 
   static constexpr const char* kCheckpointFile = "checkpoint.bin";
 
@@ -89,6 +94,7 @@ class Trainer {
   Algorithm& algo_;
   EnvFactory make_eval_env_;
   std::string fixed_config_;
+  std::vector<std::string> free_keys_;
   std::unique_ptr<env::Env> eval_env_;
   std::uint64_t iteration_ = 0, next_eval_ = 0, next_checkpoint_ = 0, evaluations_ = 0;
   double wall_time_ = 0;  // seconds of training, summed over resumed segments
