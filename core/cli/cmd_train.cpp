@@ -11,6 +11,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
@@ -91,6 +95,21 @@ int run_train(const TrainOptions& o) {
   // A ConfigError (file, line, key, fix) propagates to main(), which exits with 2.
   const std::unique_ptr<Job> job =
       prepare_job(config_file, overrides, resume ? fs::path(o.resume) : fs::path());
+  // One `onsac train` per run directory: two would write the same checkpoint and metrics. The
+  // lock is held until the process ends (an unwritable directory gets no lock and fails below).
+  {
+    std::error_code ec;
+    fs::create_directories(job->run_dir, ec);
+    const fs::path lock_file = job->run_dir / ".train.lock";
+    const int lock = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock >= 0 && ::flock(lock, LOCK_EX | LOCK_NB) != 0) {
+      std::fprintf(stderr,
+                   "onsac train: another `onsac train` is running in %s (%s is locked); wait for "
+                   "it or stop it first\n",
+                   job->run_dir.string().c_str(), lock_file.string().c_str());
+      return kUsageError;
+    }
+  }
   if (!resume) {
     if (fs::exists(job->run_dir / train::Trainer::kCheckpointFile) && !o.force) {
       std::fprintf(stderr,

@@ -177,6 +177,43 @@ episodes_per_iteration = 20
   EXPECT_EQ(metrics_without_time(dir / "whole"), metrics_without_time(killed));
 }
 
+// Two `onsac train` in one run directory would overwrite each other's checkpoint: the second is
+// refused while the first runs, and may go once it has ended.
+TEST(TrainCommand, ASecondTrainInARunningRunDirectoryIsRefused) {
+  const auto dir = scratch("lock");
+  const auto cfg = write_config(dir, std::string(kRandomJob) + "[agent]\nepisodes_per_iteration = 20\n");
+  const fs::path run = dir / "run";
+  const pid_t first = fork();
+  ASSERT_GE(first, 0);
+  if (first == 0) {
+    execl(kOnsac.c_str(), kOnsac.c_str(), "train", "--config", cfg.c_str(), "--out", run.c_str(),
+          "--set", "train.total_steps=100000000", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(run / "checkpoint.bin") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto second = run_command(quoted(kOnsac) + " train --resume " + quoted(run.string()));
+  kill(first, SIGKILL);
+  waitpid(first, nullptr, 0);
+  EXPECT_EQ(second.exit_code, 2) << second.output;
+  EXPECT_NE(second.output.find("another `onsac train` is running in " + run.string()),
+            std::string::npos)
+      << second.output;
+  // The lock went with the process: the run resumes now (with a budget it has already spent,
+  // so that it ends at once).
+  std::ifstream in(run / "config.toml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const auto at = text.find("total_steps = 100000000");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, std::string("total_steps = 100000000").size(), "total_steps = 1");
+  std::ofstream(run / "config.toml") << text;
+  const auto again = run_command(quoted(kOnsac) + " train --resume " + quoted(run.string()));
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+}
+
 TEST(TrainCommand, ResumeRefusesChangesAndMissingCheckpoints) {
   const auto dir = scratch("resume_errors");
   const auto resume = [&](const fs::path& d, const std::string& extra = "") {
