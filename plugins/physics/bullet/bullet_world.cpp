@@ -84,7 +84,8 @@ struct PairFilter final : btOverlapFilterCallback {
 // Friction as MuJoCo combines it: the larger sliding coefficient of the two geoms, frictionless
 // when both geoms have condim 1 (the pair takes the larger condim). Torsional and rolling friction
 // (condim 4 and 6) are not modelled.
-bool g_multiply_friction = false;
+// The rule comes with the colliders (both of one world), not from a global: worlds of different
+// options may live in one process.
 bool contact_added(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int, int i0,
                    const btCollisionObjectWrapper* w1, int, int i1) {
   const auto* d0 = static_cast<const ColliderData*>(w0->getCollisionObject()->getUserPointer());
@@ -95,7 +96,7 @@ bool contact_added(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int,
   };
   const int a = index(d0, i0), b = index(d1, i1);
   const int condim = std::max(d0->condim[a], d1->condim[b]);
-  const double mu = g_multiply_friction ? d0->friction[a] * d1->friction[b]
+  const double mu = d0->multiply_friction ? d0->friction[a] * d1->friction[b]
                                         : std::max(d0->friction[a], d1->friction[b]);
   cp.m_combinedFriction = condim <= 1 ? 0.0 : mu;
   cp.m_combinedRollingFriction = 0.0;
@@ -281,7 +282,6 @@ void World::build() {
   filter_ = std::make_unique<PairFilter>();
   world_->getPairCache()->setOverlapFilterCallback(filter_.get());
   gContactAddedCallback = &contact_added;
-  g_multiply_friction = options_.friction_combine == "multiply";
   btContactSolverInfo& info = world_->getSolverInfo();
   info.m_numIterations = options_.iterations;
   info.m_erp = options_.erp > 0.0 ? options_.erp : limit_erp(m, h_);
@@ -330,6 +330,7 @@ void World::build() {
     d->body = b;
     d->weld = weld_[b];
     d->weld_parent = weld_[b] == 0 ? 0 : weld_[m.bodies[weld_[b]].parent];
+    d->multiply_friction = options_.friction_combine == "multiply";
     collider_data_.push_back(std::move(d));
     return collider_data_.back().get();
   };

@@ -63,6 +63,8 @@ struct ColliderData {
   int conaffinity = 1;
   std::vector<double> friction;  // per compound child (or the single geom): sliding friction
   std::vector<int> condim;
+  bool multiply_friction = false;  // the world's friction_combine ("multiply" or "max"): kept
+                                   // per collider, since Bullet's contact callback is global
 };
 
 class World {

@@ -125,4 +125,36 @@ TEST(BulletPlugin, EngineParametersAreCheckedAndUsed) {
   EXPECT_NE(rollout_with("iterations = 2\n"), defaults);
 }
 
+// Two worlds with different engine options in one process (Bullet's contact callback is a
+// process-wide function): each steps exactly as it does alone.
+TEST(BulletPlugin, WorldsWithDifferentFrictionRulesCoexist) {
+  setenv("ONSAC_DATA_DIR", source_dir().c_str(), 1);
+  const auto make = [](const std::string& rule) {
+    return onsac::env::make_env(
+        onsac::env::read_env_config(onsac::config::Document::parse(
+            "[env]\nplugin = \"bullet\"\n[env.task]\nid = \"HalfCheetah-v5\"\nreset_noise_scale = "
+            "0\n[env.engine]\nfriction_combine = \"" +
+                rule + "\"\n",
+            "test.toml")),
+        registry(), 0);
+  };
+  const int steps = 100;
+  const auto alone_max = onsac::test::observation_after(*make("max"), steps);
+  const auto alone_mul = onsac::test::observation_after(*make("multiply"), steps);
+  ASSERT_NE(alone_max, alone_mul) << "the rule must matter for this test to mean anything";
+  auto a = make("max");
+  auto b = make("multiply");  // built last: a global rule would now be "multiply" for both
+  std::vector<double> oa(a->observation_size()), ob(b->observation_size()), act(a->action_size());
+  a->reset(oa);
+  b->reset(ob);
+  for (int t = 0; t < steps; ++t) {
+    for (std::size_t i = 0; i < act.size(); ++i)
+      act[i] = 0.5 * std::sin(0.3 * t + static_cast<double>(i));
+    a->step(act, oa);
+    b->step(act, ob);
+  }
+  EXPECT_EQ(oa, alone_max);
+  EXPECT_EQ(ob, alone_mul);
+}
+
 }  // namespace
