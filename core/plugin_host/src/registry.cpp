@@ -14,6 +14,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <vector>
 
 namespace onsac::host {
 namespace fs = std::filesystem;
@@ -152,6 +153,44 @@ std::string truncated_elf(const fs::path& file) {
   return {};
 }
 
+// Whether the file's dynamic symbol table defines `symbol`: 1 yes, 0 no, -1 cannot tell (not
+// ELF64, no section headers). A library that is not a plugin is then refused without being
+// loaded, so its constructors never run (a search path may name a directory of other libraries).
+int elf_defines(const fs::path& file, const char* symbol) {
+  std::ifstream in(file, std::ios::binary);
+  Elf64_Ehdr eh{};
+  if (!in.read(reinterpret_cast<char*>(&eh), sizeof eh) ||
+      std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64 ||
+      eh.e_shoff == 0 || eh.e_shentsize != sizeof(Elf64_Shdr) || eh.e_shnum == 0)
+    return -1;
+  std::vector<Elf64_Shdr> sh(eh.e_shnum);
+  in.seekg(static_cast<std::streamoff>(eh.e_shoff));
+  if (!in.read(reinterpret_cast<char*>(sh.data()),
+               static_cast<std::streamsize>(sh.size() * sizeof(Elf64_Shdr))))
+    return -1;
+  const auto read = [&](const Elf64_Shdr& h) {
+    std::string bytes(h.sh_size, '\0');
+    in.seekg(static_cast<std::streamoff>(h.sh_offset));
+    if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) bytes.clear();
+    return bytes;
+  };
+  bool any = false;
+  for (const Elf64_Shdr& h : sh) {
+    if (h.sh_type != SHT_DYNSYM || h.sh_entsize != sizeof(Elf64_Sym) || h.sh_link >= sh.size())
+      continue;
+    any = true;
+    const std::string syms = read(h), names = read(sh[h.sh_link]);
+    if (syms.empty() || names.empty()) return -1;
+    for (std::size_t off = 0; off + sizeof(Elf64_Sym) <= syms.size(); off += sizeof(Elf64_Sym)) {
+      Elf64_Sym sym;
+      std::memcpy(&sym, syms.data() + off, sizeof sym);
+      if (sym.st_shndx == SHN_UNDEF || sym.st_name >= names.size()) continue;
+      if (std::strcmp(names.c_str() + sym.st_name, symbol) == 0) return 1;
+    }
+  }
+  return any ? 0 : -1;
+}
+
 // Boost.DLL appends the errno of the failed call to dlopen's own message; after dlopen that is a
 // leftover (often "Bad file descriptor") that only confuses.
 std::string load_error(std::string what) {
@@ -185,6 +224,11 @@ PluginDescriptor inspect(const fs::path& file) {
   if (const std::string t = truncated_elf(file); !t.empty())
     throw PluginError(where + ": cannot be loaded: " + t +
                       "; rebuild or reinstall the plugin (or remove the file)");
+  const std::string not_a_plugin =
+      where +
+      ": not an onsac plugin: it exports no '" ONSAC_PLUGIN_ENTRY_SYMBOL
+      "' symbol (define one with ONSAC_PLUGIN from <onsac/plugin_sdk.hpp>)";
+  if (elf_defines(file, ONSAC_PLUGIN_ENTRY_SYMBOL) == 0) throw PluginError(not_a_plugin);
   auto library = std::make_shared<boost::dll::shared_library>();
   try {
     library->load(boost::dll::fs::path(where),
@@ -196,10 +240,7 @@ PluginDescriptor inspect(const fs::path& file) {
     std::lock_guard lock(keep_alive_mutex());
     keep_alive().push_back(library);
   }
-  if (!library->has(ONSAC_PLUGIN_ENTRY_SYMBOL))
-    throw PluginError(where +
-                      ": not an onsac plugin: it exports no '" ONSAC_PLUGIN_ENTRY_SYMBOL
-                      "' symbol (define one with ONSAC_PLUGIN from <onsac/plugin_sdk.hpp>)");
+  if (!library->has(ONSAC_PLUGIN_ENTRY_SYMBOL)) throw PluginError(not_a_plugin);
   auto entry = library->get<const onsac_plugin_info*()>(ONSAC_PLUGIN_ENTRY_SYMBOL);
   // The entry function is the plugin's code: an exception out of it must stay this file's
   // rejection, not end the scan (or the process).

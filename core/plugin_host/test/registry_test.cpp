@@ -54,6 +54,8 @@ TEST(PluginRegistry, MixedDirectoryKeepsTheGoodPluginAndExplainsTheOthers) {
   const Rejection* lib = rejection_of(reg, "onsac_fixture_not_a_plugin.so");
   ASSERT_NE(lib, nullptr);
   EXPECT_NE(lib->reason.find("exports no 'onsac_plugin_entry'"), std::string::npos) << lib->reason;
+  // Refused from its symbol table: it was never loaded (its constructor would have left a mark).
+  EXPECT_EQ(std::getenv("ONSAC_FIXTURE_NOT_A_PLUGIN_LOADED"), nullptr);
 
   const Rejection* garbage = rejection_of(reg, "garbage.so");
   ASSERT_NE(garbage, nullptr);

@@ -6,9 +6,12 @@
 //   2. the ONSAC_PLUGIN_PATH environment variable (colon separated);
 //   3. the build tree's plugin directory, <exe dir>/../plugins;
 //   4. the install tree's plugin directory, <exe dir>/../lib/onsac/plugins.
-// Every candidate (*.so) is dlopen()ed with RTLD_NOW | RTLD_LOCAL, asked for its
-// onsac_plugin_entry, and checked: ABI version, info record size, compiler identity, and the
-// size/alignment of every exchanged structure. A file that fails is kept in rejected() with the
+// Every candidate (*.so) is first read as a file: an ELF whose headers or loadable segments reach
+// past its end (a truncated copy; dlopen would die of SIGBUS) and a library whose dynamic symbol
+// table has no onsac_plugin_entry (not a plugin: it is never loaded, its constructors never run)
+// are refused. The others are dlopen()ed with RTLD_NOW | RTLD_LOCAL, asked for their
+// onsac_plugin_entry (which may not throw out of the host), and checked: ABI version, info record
+// size, compiler identity, and the size/alignment of every exchanged structure. A file that fails is kept in rejected() with the
 // reason. Libraries are never unloaded during the process (see docs/architecture.md).
 #pragma once
 
