@@ -157,7 +157,10 @@ std::string truncated_elf(const fs::path& file) {
 // ELF64, no section headers). A library that is not a plugin is then refused without being
 // loaded, so its constructors never run (a search path may name a directory of other libraries).
 int elf_defines(const fs::path& file, const char* symbol) {
-  std::ifstream in(file, std::ios::binary);
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in) return -1;
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
   Elf64_Ehdr eh{};
   if (!in.read(reinterpret_cast<char*>(&eh), sizeof eh) ||
       std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64 ||
@@ -169,7 +172,9 @@ int elf_defines(const fs::path& file, const char* symbol) {
                static_cast<std::streamsize>(sh.size() * sizeof(Elf64_Shdr))))
     return -1;
   const auto read = [&](const Elf64_Shdr& h) {
-    std::string bytes(h.sh_size, '\0');
+    std::string bytes;
+    if (h.sh_offset > size || h.sh_size > size - h.sh_offset) return bytes;  // a corrupt header
+    bytes.assign(h.sh_size, '\0');
     in.seekg(static_cast<std::streamoff>(h.sh_offset));
     if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) bytes.clear();
     return bytes;

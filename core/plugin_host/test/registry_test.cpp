@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <elf.h>
+
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -174,6 +178,34 @@ TEST(PluginRegistry, TruncatedLibraryIsRefusedByNameNotLoaded) {
     EXPECT_EQ(r.origin, "config");
     EXPECT_FALSE(r.shadowed);
   }
+  fs::remove_all(dir);
+}
+
+// A section table that lies (a .dynsym size of 2^62) is not trusted: no giant allocation, and
+// the loader, which reads the program headers, decides (this copy is a good plugin).
+TEST(PluginRegistry, ACorruptSectionTableIsNotTrusted) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "onsac_corrupt_sections";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ifstream in(ONSAC_TEST_GOOD_PLUGIN, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Elf64_Ehdr eh;
+  std::memcpy(&eh, bytes.data(), sizeof eh);
+  bool patched = false;
+  for (int i = 0; i < eh.e_shnum; ++i) {
+    Elf64_Shdr sh;
+    const std::size_t at = eh.e_shoff + static_cast<std::size_t>(i) * sizeof sh;
+    std::memcpy(&sh, bytes.data() + at, sizeof sh);
+    if (sh.sh_type != SHT_DYNSYM) continue;
+    sh.sh_size = std::uint64_t{1} << 62;
+    std::memcpy(bytes.data() + at, &sh, sizeof sh);
+    patched = true;
+  }
+  ASSERT_TRUE(patched);
+  std::ofstream(dir / "lying.so", std::ios::binary) << bytes;
+  PluginRegistry reg({{dir, "config"}});
+  ASSERT_EQ(reg.plugins().size(), 1u) << (reg.rejected().empty() ? "" : reg.rejected()[0].reason);
+  EXPECT_EQ(reg.plugins()[0].name, "fixture-sgd");
   fs::remove_all(dir);
 }
 
