@@ -15,9 +15,11 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -103,11 +105,18 @@ int run_train(const TrainOptions& o) {
     const fs::path lock_file = job->run_dir / ".train.lock";
     const int lock = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (lock >= 0 && ::flock(lock, LOCK_EX | LOCK_NB) != 0) {
+      if (errno == EWOULDBLOCK) {
+        std::fprintf(stderr,
+                     "onsac train: another `onsac train` is running in %s (%s is locked); wait "
+                     "for it or stop it first\n",
+                     job->run_dir.string().c_str(), lock_file.string().c_str());
+        return kUsageError;
+      }
+      // A file system without flock (some cluster mounts): run unguarded, but say so.
       std::fprintf(stderr,
-                   "onsac train: another `onsac train` is running in %s (%s is locked); wait for "
-                   "it or stop it first\n",
-                   job->run_dir.string().c_str(), lock_file.string().c_str());
-      return kUsageError;
+                   "onsac train: warning: cannot lock %s (%s): nothing stops a second `onsac "
+                   "train` in this run directory\n",
+                   lock_file.string().c_str(), std::strerror(errno));
     }
   }
   if (!resume) {
@@ -118,6 +127,10 @@ int run_train(const TrainOptions& o) {
                    job->run_dir.string().c_str(), job->run_dir.string().c_str());
       return kUsageError;
     }
+    // Starting over: the old run's checkpoint goes first, so that nothing (a later --resume, a
+    // failure message) can take it for this run's.
+    std::error_code ec;
+    fs::remove(job->run_dir / train::Trainer::kCheckpointFile, ec);
     try {
       write_resolved_config(*job);
     } catch (const std::exception& e) {

@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   // Past a file-size limit (ulimit -f) the kernel would kill the process without a word; ignored,
   // the write fails with EFBIG and the usual error path (message, intact checkpoint) runs.
   std::signal(SIGXFSZ, SIG_IGN);
+  // Output to a closed pipe (`onsac train 2>&1 | tee log`, and Ctrl-C ends tee too) would kill
+  // the process before its checkpoint; ignored, the write fails with EPIPE and the run goes on.
+  std::signal(SIGPIPE, SIG_IGN);
   app.set_version_flag("--version", "onsac " ONSAC_VERSION);
 
   onsac::cli::Action action;

@@ -48,6 +48,8 @@ void keep_observation_layout(P& fresh, const P& trained) {
     fresh.include_qfrc_actuator_in_observation = trained.include_qfrc_actuator_in_observation;
   if constexpr (requires { fresh.include_cfrc_ext_in_observation; })
     fresh.include_cfrc_ext_in_observation = trained.include_cfrc_ext_in_observation;
+  if constexpr (requires { fresh.contact_force_range; })  // clips cfrc_ext in the observation
+    fresh.contact_force_range = trained.contact_force_range;
 }
 }  // namespace
 
@@ -155,9 +157,23 @@ std::unique_ptr<Job> prepare_job(config::Document doc, const std::vector<std::st
     env_ok = passes([&] {
       try {
         const auto train_env = env::make_env(job->env, *job->registry, job->seed);
+        static const std::string kEvalEnv =
+            "the evaluation env (the task with its default reward, the trained observation "
+            "layout): ";
         // The evaluation env (the task's default reward) must show the policy the same
         // observation and take the same actions.
-        const auto eval_env = env::make_env(evaluation_env(job->env, true), *job->registry, 0);
+        std::unique_ptr<env::Env> eval_env;
+        try {
+          eval_env = env::make_env(evaluation_env(job->env, true), *job->registry, 0);
+        } catch (const config::ConfigError& e) {
+          // Say which env it was: a setting the user changed for training is back at its
+          // default here.
+          std::vector<config::Diagnostic> ds = e.diagnostics();
+          for (auto& d : ds) d.message = kEvalEnv + d.message;
+          throw config::ConfigError(std::move(ds));
+        } catch (const host::PluginError& e) {
+          throw host::PluginError(kEvalEnv + e.what());
+        }
         if (eval_env->observation_size() != train_env->observation_size() ||
             eval_env->action_size() != train_env->action_size())
           throw config::ConfigError(config::Diagnostic{
@@ -252,7 +268,8 @@ std::vector<std::string> plugin_warnings(const host::PluginRegistry& registry) {
   // A file the user pointed at that did not load: a plugin of the same name further down the
   // search path (e.g. the build tree's) would otherwise be used without a word.
   for (const host::Rejection& r : registry.rejected()) {
-    if (r.shadowed || (r.origin != "config" && r.origin != "ONSAC_PLUGIN_PATH")) continue;
+    if (r.shadowed || r.not_a_plugin || (r.origin != "config" && r.origin != "ONSAC_PLUGIN_PATH"))
+      continue;
     out.push_back("plugin file " + r.file.string() + " (from " +
                   (r.origin == "config" ? std::string("[plugins] path") : r.origin) +
                   ") was not loaded: " + r.reason +

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -186,6 +187,7 @@ TEST(TrainCommand, ASecondTrainInARunningRunDirectoryIsRefused) {
   const pid_t first = fork();
   ASSERT_GE(first, 0);
   if (first == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives a failed test
     execl(kOnsac.c_str(), kOnsac.c_str(), "train", "--config", cfg.c_str(), "--out", run.c_str(),
           "--set", "train.total_steps=100000000", static_cast<char*>(nullptr));
     _exit(127);
@@ -193,7 +195,9 @@ TEST(TrainCommand, ASecondTrainInARunningRunDirectoryIsRefused) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!fs::exists(run / "checkpoint.bin") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const auto second = run_command(quoted(kOnsac) + " train --resume " + quoted(run.string()));
+  // Without the lock the second would train on for the 1e8-step budget: cut off after 60 s.
+  const auto second =
+      run_command("timeout -s KILL 60 " + quoted(kOnsac) + " train --resume " + quoted(run.string()));
   kill(first, SIGKILL);
   waitpid(first, nullptr, 0);
   EXPECT_EQ(second.exit_code, 2) << second.output;
@@ -449,7 +453,10 @@ total_steps = 2000
 eval_interval = 0
 plot = false
 )");
-  const auto none = run_command(train(cfg, dir / "none"));
+  // Started over (--force) in the directory of another run: its checkpoint is not this run's.
+  fs::create_directories(dir / "other");
+  ASSERT_EQ(run_command(train(write_config(dir / "other", kRandomJob), dir / "none")).exit_code, 0);
+  const auto none = run_command(train(cfg, dir / "none", "--force"));
   EXPECT_EQ(none.exit_code, 1) << none.output;
   for (const char* expected : {"stopped: at env step ", "critic 0 loss is nan",
                                "no checkpoint had been written yet",
@@ -479,6 +486,7 @@ TEST(TrainCommand, AFailedWriteStopsTheRunCleanlyAndItResumes) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   for (const std::string& expected :
        {std::string("File too large"), std::string("the last checkpoint is intact"),
+        std::string("raise a file-size limit (ulimit -f)"),
         "onsac train --resume " + (dir / "limited").string()})
     EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
   const auto resumed =
@@ -512,6 +520,15 @@ TEST(TrainCommand, EvaluationKeepsTheTrainedObservationLayout) {
                               std::istreambuf_iterator<char>());
     EXPECT_NE(summary.find("\"final_eval_return\":"), std::string::npos) << summary;
   }
+}
+
+// Output to a closed pipe (`onsac train 2>&1 | tee log` when tee is gone) does not end the run:
+// SIGPIPE is ignored and the run finishes.
+TEST(TrainCommand, AClosedOutputPipeDoesNotKillTheRun) {
+  const auto dir = scratch("pipe");
+  const auto cfg = write_config(dir, kRandomJob);
+  const auto r = run_command(train(cfg, dir / "run") + " 2>&1 | true");
+  EXPECT_TRUE(fs::exists(dir / "run" / "summary.json")) << r.output;
 }
 
 TEST(TrainCommand, WarnsWhenTheBudgetEndsBeforeTheFirstUpdateOrEvaluation) {

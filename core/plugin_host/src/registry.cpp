@@ -126,12 +126,15 @@ std::string truncated_elf(const fs::path& file) {
     return size >= SELFMAG && std::memcmp(&eh, ELFMAG, SELFMAG) == 0
                ? "truncated: " + std::to_string(size) + " bytes, not even a whole ELF header"
                : std::string();
-  if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64)
+  // Only this host's kind of ELF is read (64-bit, little-endian); dlopen refuses the others.
+  if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64 ||
+      eh.e_ident[EI_DATA] != ELFDATA2LSB)
     return {};
   const auto past_end = [&](std::uint64_t off, std::uint64_t n, const char* what) {
     if (off <= size && n <= size - off) return std::string();
-    return "truncated: its " + std::string(what) + " ends at byte " + std::to_string(off + n) +
-           ", the file has " + std::to_string(size) + " bytes";
+    return "truncated: its " + std::string(what) + " (" + std::to_string(n) +
+           " bytes from byte " + std::to_string(off) + ") lies beyond its end: the file has " +
+           std::to_string(size) + " bytes";
   };
   if (auto r = past_end(eh.e_phoff, std::uint64_t{eh.e_phnum} * eh.e_phentsize,
                         "program header table");
@@ -164,7 +167,7 @@ int elf_defines(const fs::path& file, const char* symbol) {
   Elf64_Ehdr eh{};
   if (!in.read(reinterpret_cast<char*>(&eh), sizeof eh) ||
       std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64 ||
-      eh.e_shoff == 0 || eh.e_shentsize != sizeof(Elf64_Shdr) || eh.e_shnum == 0)
+      eh.e_ident[EI_DATA] != ELFDATA2LSB || eh.e_shoff == 0 || eh.e_shentsize != sizeof(Elf64_Shdr) || eh.e_shnum == 0)
     return -1;
   std::vector<Elf64_Shdr> sh(eh.e_shnum);
   in.seekg(static_cast<std::streamoff>(eh.e_shoff));
@@ -233,7 +236,7 @@ PluginDescriptor inspect(const fs::path& file) {
       where +
       ": not an onsac plugin: it exports no '" ONSAC_PLUGIN_ENTRY_SYMBOL
       "' symbol (define one with ONSAC_PLUGIN from <onsac/plugin_sdk.hpp>)";
-  if (elf_defines(file, ONSAC_PLUGIN_ENTRY_SYMBOL) == 0) throw PluginError(not_a_plugin);
+  if (elf_defines(file, ONSAC_PLUGIN_ENTRY_SYMBOL) == 0) throw NotAPlugin(not_a_plugin);
   auto library = std::make_shared<boost::dll::shared_library>();
   try {
     library->load(boost::dll::fs::path(where),
@@ -245,7 +248,7 @@ PluginDescriptor inspect(const fs::path& file) {
     std::lock_guard lock(keep_alive_mutex());
     keep_alive().push_back(library);
   }
-  if (!library->has(ONSAC_PLUGIN_ENTRY_SYMBOL)) throw PluginError(not_a_plugin);
+  if (!library->has(ONSAC_PLUGIN_ENTRY_SYMBOL)) throw NotAPlugin(not_a_plugin);
   auto entry = library->get<const onsac_plugin_info*()>(ONSAC_PLUGIN_ENTRY_SYMBOL);
   // The entry function is the plugin's code: an exception out of it must stay this file's
   // rejection, not end the scan (or the process).
@@ -350,7 +353,13 @@ void PluginRegistry::scan(std::vector<SearchDir> path) {
         std::string reason = e.what();
         const std::string prefix = file.string() + ": ";
         if (reason.rfind(prefix, 0) == 0) reason.erase(0, prefix.size());
-        rejected_.push_back({file, std::move(reason), searched_.back().origin, false});
+        rejected_.push_back({file, std::move(reason), searched_.back().origin, false,
+                             dynamic_cast<const NotAPlugin*>(&e) != nullptr});
+      } catch (const std::exception& e) {
+        // Anything else out of reading or loading one file (e.g. out of memory) is that file's
+        // rejection too: the scan goes on.
+        rejected_.push_back(
+            {file, std::string("cannot be inspected: ") + e.what(), searched_.back().origin});
       }
     }
   }

@@ -58,6 +58,7 @@ TEST(PluginRegistry, MixedDirectoryKeepsTheGoodPluginAndExplainsTheOthers) {
   const Rejection* lib = rejection_of(reg, "onsac_fixture_not_a_plugin.so");
   ASSERT_NE(lib, nullptr);
   EXPECT_NE(lib->reason.find("exports no 'onsac_plugin_entry'"), std::string::npos) << lib->reason;
+  EXPECT_TRUE(lib->not_a_plugin);
   // Refused from its symbol table: it was never loaded (its constructor would have left a mark).
   EXPECT_EQ(std::getenv("ONSAC_FIXTURE_NOT_A_PLUGIN_LOADED"), nullptr);
 
@@ -169,15 +170,29 @@ TEST(PluginRegistry, TruncatedLibraryIsRefusedByNameNotLoaded) {
     std::ofstream(f, std::ios::binary)
         .write(bytes.data(), static_cast<std::streamsize>(static_cast<double>(bytes.size()) * cut));
   }
+  {  // a cut copy without section headers: only the loadable segments can tell
+    std::string cut = bytes.substr(0, bytes.size() / 2);
+    Elf64_Ehdr eh;
+    std::memcpy(&eh, cut.data(), sizeof eh);
+    eh.e_shoff = 0;
+    eh.e_shnum = 0;
+    eh.e_shstrndx = 0;
+    std::memcpy(cut.data(), &eh, sizeof eh);
+    std::ofstream(dir / "noshdr.so", std::ios::binary) << cut;
+  }
   PluginRegistry reg({{dir, "config"}});
   EXPECT_TRUE(reg.plugins().empty());
-  ASSERT_EQ(reg.rejected().size(), 5u);
+  ASSERT_EQ(reg.rejected().size(), 6u);
   for (const Rejection& r : reg.rejected()) {
     EXPECT_NE(r.reason.find("truncated"), std::string::npos) << r.file << ": " << r.reason;
     EXPECT_NE(r.reason.find("the file has "), std::string::npos) << r.reason;
     EXPECT_EQ(r.origin, "config");
     EXPECT_FALSE(r.shadowed);
+    EXPECT_FALSE(r.not_a_plugin);
   }
+  const Rejection* noshdr = rejection_of(reg, "noshdr.so");
+  ASSERT_NE(noshdr, nullptr);
+  EXPECT_NE(noshdr->reason.find("loadable segment"), std::string::npos) << noshdr->reason;
   fs::remove_all(dir);
 }
 

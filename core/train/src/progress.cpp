@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 
@@ -93,9 +94,11 @@ extern "C" void on_stop_signal(int sig) {
     return;
   }
   g_signal.store(sig);
+  const int saved = errno;  // the interrupted code may be about to read errno
   const char* msg = sig == SIGINT ? kAckInt : kAckTerm;
   const std::size_t n = sig == SIGINT ? sizeof kAckInt - 1 : sizeof kAckTerm - 1;
   [[maybe_unused]] const auto written = ::write(STDERR_FILENO, msg, n);
+  errno = saved;
 }
 
 // Installs the handler for sig unless the process was started with sig ignored (e.g. a

@@ -181,36 +181,38 @@ RunOutcome Trainer::run(bool resume) {
   Progress progress(schedule_.total_steps, stderr, schedule_.progress_interval);
   StopSignal stop;
 
-  // What a failed run leaves behind, for its message.
+  // What a failed run leaves behind, for its message: a checkpoint of THIS run (the one resumed
+  // from, or one written since), never a file of another run in the same directory.
   const fs::path checkpoint_file = dir_ / kCheckpointFile;
+  bool have_checkpoint = resume;
   const auto numerical_stop = [&](const NumericalError& e) {
     progress.finish("");
     return NumericalError(
         "at env step " + std::to_string(algo_.env_steps()) + " (iteration " +
         std::to_string(iteration_ + 1) + "): " + e.what() + "; " +
-        (fs::exists(checkpoint_file)
+        (have_checkpoint
              ? "the last good checkpoint is kept in " + checkpoint_file.string()
              : std::string("no checkpoint had been written yet")) +
         ". A resume would repeat the same steps: lower the learning rates ([optimizer.*] "
         "learning_rate) or check the task and its engine settings, and start a new run");
   };
-  const auto io_failure = [&](const std::exception& e) {
+  const auto io_failure = [&](const std::runtime_error& e) {
     progress.finish("");
-    return CheckpointError(
-        std::string(e.what()) + "; " +
-        (fs::exists(checkpoint_file)
-             ? "the last checkpoint is intact: free space (or fix the directory), then continue "
-               "with: onsac train --resume " +
-                   dir_.string()
-             : std::string("no checkpoint had been written yet: free space (or fix the "
-                           "directory), then start the run again")));
+    const std::string fix = "free space, raise a file-size limit (ulimit -f) or fix the directory";
+    return CheckpointError(std::string(e.what()) + "; " +
+                           (have_checkpoint
+                                ? "the last checkpoint is intact: " + fix +
+                                      ", then continue with: onsac train --resume " + dir_.string()
+                                : "no checkpoint had been written yet: " + fix +
+                                      ", then start the run again"));
   };
   const auto save = [&] {
     try {
       write_checkpoint();
-    } catch (const std::exception& e) {
+    } catch (const std::runtime_error& e) {
       throw io_failure(e);
     }
+    have_checkpoint = true;
   };
 
   std::vector<double> algo_row(n_algo), row(cols.size());
@@ -252,7 +254,7 @@ RunOutcome Trainer::run(bool resume) {
     }
     try {
       log.write(row);
-    } catch (const std::exception& e) {
+    } catch (const std::runtime_error& e) {  // the disk; a wrong row width is a logic_error
       throw io_failure(e);
     }
     if (schedule_.checkpoint_interval > 0 && steps >= next_checkpoint_) {

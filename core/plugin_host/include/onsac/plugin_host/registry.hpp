@@ -36,6 +36,13 @@ class PluginError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// A library that is no onsac plugin at all (no onsac_plugin_entry): e.g. a plugin's dependency
+// kept next to it. Its entry may not come from a dependency: it must be in the file's own
+// dynamic symbol table.
+class NotAPlugin : public PluginError {
+ public:
+  using PluginError::PluginError;
+};
 
 const char* kind_name(uint32_t kind) noexcept;  // "environment", "optimizer", or "unknown"
 
@@ -75,6 +82,7 @@ struct Rejection {
   std::string reason;
   std::string origin;     // the SearchDir's origin of the file ("config", "ONSAC_PLUGIN_PATH", ...)
   bool shadowed = false;  // a valid plugin whose kind and name an earlier file already has
+  bool not_a_plugin = false;  // a library without onsac_plugin_entry (NotAPlugin)
 };
 
 // Loads one file and runs the handshake. Throws PluginError naming the file and the reason.
