@@ -5,6 +5,7 @@
 
 #include <elf.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -170,10 +171,19 @@ TEST(PluginRegistry, TruncatedLibraryIsRefusedByNameNotLoaded) {
     std::ofstream(f, std::ios::binary)
         .write(bytes.data(), static_cast<std::streamsize>(static_cast<double>(bytes.size()) * cut));
   }
-  {  // a cut copy without section headers: only the loadable segments can tell
-    std::string cut = bytes.substr(0, bytes.size() / 2);
+  {  // a copy without section headers, cut inside its loadable segments (a debug build's file
+     // is mostly debug sections past them): only the segments can tell
     Elf64_Ehdr eh;
-    std::memcpy(&eh, cut.data(), sizeof eh);
+    std::memcpy(&eh, bytes.data(), sizeof eh);
+    std::uint64_t load_end = 0;
+    for (int i = 0; i < eh.e_phnum; ++i) {
+      Elf64_Phdr ph;
+      std::memcpy(&ph, bytes.data() + eh.e_phoff + static_cast<std::size_t>(i) * sizeof ph,
+                  sizeof ph);
+      if (ph.p_type == PT_LOAD) load_end = std::max(load_end, ph.p_offset + ph.p_filesz);
+    }
+    ASSERT_GT(load_end, 8192u);
+    std::string cut = bytes.substr(0, static_cast<std::size_t>(load_end / 2));
     eh.e_shoff = 0;
     eh.e_shnum = 0;
     eh.e_shstrndx = 0;
