@@ -59,8 +59,9 @@ TEST(ConfigCommand, BadOptionsAreUsageErrorsNamingTheFix) {
 }
 
 // The committed reference is the command's output: its core part (without the plugins' sections,
-// which come last) always, the whole when every plugin of the project is built. ONSAC_PLUGIN_PATH
-// is cleared for the command, so that extra plugins of the user's do not enter the listing.
+// which come last) always; the whole when every plugin of the project is built, else each section
+// of the plugins that are built, verbatim. ONSAC_PLUGIN_PATH is cleared for the command, so that
+// extra plugins of the user's do not enter the listing.
 TEST(ConfigCommand, ReferenceDocIsCurrent) {
   const fs::path doc = kSource / "docs" / "config-reference.md";
   std::ifstream in(doc);
@@ -74,13 +75,21 @@ TEST(ConfigCommand, ReferenceDocIsCurrent) {
       run_command("env -u ONSAC_PLUGIN_PATH " + onsac("config --describe --no-plugins"));
   ASSERT_EQ(core.exit_code, 0) << core.output;
   EXPECT_EQ(committed.str().rfind(core.output, 0), 0u) << regenerate;
-#if ONSAC_ALL_PLUGINS_BUILT
   const auto all = run_command("env -u ONSAC_PLUGIN_PATH " + onsac("config --describe"));
   ASSERT_EQ(all.exit_code, 0) << all.output;
+#if ONSAC_ALL_PLUGINS_BUILT
   EXPECT_TRUE(all.output == committed.str()) << regenerate;
 #else
-  GTEST_SKIP() << "the core part matches; the plugin sections are not compared because not every "
-                  "plugin of the project is built in this tree";
+  // A tree without some plugins (Bullet or ODE switched off): the sections of the built ones.
+  const std::string plugins = all.output.substr(core.output.size());
+  ASSERT_FALSE(plugins.empty()) << all.output;  // the mujoco and optimizer plugins always build
+  for (std::size_t at = 0; at < plugins.size();) {
+    const std::size_t next = plugins.find("\n## ", at + 1);
+    const std::string section =
+        plugins.substr(at, next == std::string::npos ? std::string::npos : next + 1 - at);
+    EXPECT_NE(committed.str().find(section), std::string::npos) << regenerate << "\n" << section;
+    at = next == std::string::npos ? plugins.size() : next + 1;
+  }
 #endif
 }
 
