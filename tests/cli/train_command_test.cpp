@@ -56,6 +56,26 @@ std::string train(const fs::path& config, const fs::path& out, const std::string
          quoted(out.string()) + " " + extra;
 }
 
+std::string resume(const fs::path& run) {
+  return quoted(kOnsac) + " train --resume " + quoted(run.string());
+}
+
+// Replaces the first `from` in the run's config.toml by `to`, as a user editing it would. Call
+// under ASSERT_NO_FATAL_FAILURE: a missing `from` fails the test.
+void edit_run_config(const fs::path& run, const std::string& from, const std::string& to) {
+  std::string text;
+  {
+    std::ifstream in(run / "config.toml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << "'" << from << "' is not in " << run / "config.toml";
+  text.replace(at, from.size(), to);
+  std::ofstream(run / "config.toml") << text;
+}
+
 TEST(TrainCommand, MisspelledKeyIsReportedWithPositionAndSuggestion) {
   const auto dir = scratch("typo");
   const auto cfg = write_config(dir, std::string(kRandomJob) + "eval_episods = 3\n");
@@ -172,7 +192,7 @@ episodes_per_iteration = 20
   const auto before = train::Checkpoint::read(killed / "checkpoint.bin");
   EXPECT_LT(before.get_value<std::uint64_t>("trainer/env_steps"), 100000u);
 
-  const auto resumed = run_command(quoted(kOnsac) + " train --resume " + quoted(killed.string()));
+  const auto resumed = run_command(resume(killed));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   expect_same_checkpoints(dir / "whole", killed);
   EXPECT_EQ(metrics_without_time(dir / "whole"), metrics_without_time(killed));
@@ -182,7 +202,8 @@ episodes_per_iteration = 20
 // refused while the first runs, and may go once it has ended.
 TEST(TrainCommand, ASecondTrainInARunningRunDirectoryIsRefused) {
   const auto dir = scratch("lock");
-  const auto cfg = write_config(dir, std::string(kRandomJob) + "[agent]\nepisodes_per_iteration = 20\n");
+  const auto cfg =
+      write_config(dir, std::string(kRandomJob) + "[agent]\nepisodes_per_iteration = 20\n");
   const fs::path run = dir / "run";
   const pid_t first = fork();
   ASSERT_GE(first, 0);
@@ -196,8 +217,7 @@ TEST(TrainCommand, ASecondTrainInARunningRunDirectoryIsRefused) {
   while (!fs::exists(run / "checkpoint.bin") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   // Without the lock the second would train on for the 1e8-step budget: cut off after 60 s.
-  const auto second =
-      run_command("timeout -s KILL 60 " + quoted(kOnsac) + " train --resume " + quoted(run.string()));
+  const auto second = run_command("timeout -s KILL 60 " + resume(run));
   kill(first, SIGKILL);
   waitpid(first, nullptr, 0);
   EXPECT_EQ(second.exit_code, 2) << second.output;
@@ -206,37 +226,30 @@ TEST(TrainCommand, ASecondTrainInARunningRunDirectoryIsRefused) {
       << second.output;
   // The lock went with the process: the run resumes now (with a budget it has already spent,
   // so that it ends at once).
-  std::ifstream in(run / "config.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const auto at = text.find("total_steps = 100000000");
-  ASSERT_NE(at, std::string::npos) << text;
-  text.replace(at, std::string("total_steps = 100000000").size(), "total_steps = 1");
-  std::ofstream(run / "config.toml") << text;
-  const auto again = run_command(quoted(kOnsac) + " train --resume " + quoted(run.string()));
+  ASSERT_NO_FATAL_FAILURE(edit_run_config(run, "total_steps = 100000000", "total_steps = 1"));
+  const auto again = run_command(resume(run));
   EXPECT_EQ(again.exit_code, 0) << again.output;
 }
 
 TEST(TrainCommand, ResumeRefusesChangesAndMissingCheckpoints) {
   const auto dir = scratch("resume_errors");
-  const auto resume = [&](const fs::path& d, const std::string& extra = "") {
-    return run_command(quoted(kOnsac) + " train --resume " + quoted(d.string()) + extra);
+  const auto resume_in = [&](const fs::path& d, const std::string& extra = "") {
+    return run_command(resume(d) + extra);
   };
   // Nothing runs in any of these: usage errors (2), each naming what is wrong.
-  auto r = resume(dir / "none");
+  auto r = resume_in(dir / "none");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("no such directory"), std::string::npos) << r.output;
-  r = resume(dir);
+  r = resume_in(dir);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("is not a run directory"), std::string::npos) << r.output;
   // A run killed before its first checkpoint: the command that starts it again.
   fs::create_directories(dir / "early");
   std::ofstream(dir / "early" / "config.toml") << kRandomJob;
-  r = resume(dir / "early");
+  r = resume_in(dir / "early");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
-  r = resume(dir, " --set train.total_steps=5");
+  r = resume_in(dir, " --set train.total_steps=5");
   EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 
@@ -248,20 +261,10 @@ TEST(TrainCommand, ResumeRefusesAnEditedConfigButExtendsTheBudget) {
   const fs::path run = dir / "run";
   ASSERT_EQ(run_command(train(cfg, run)).exit_code, 0);
   const auto edit = [&](const std::string& from, const std::string& to) {
-    std::ifstream in(run / "config.toml");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string text = ss.str();
-    const auto at = text.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-    std::ofstream(run / "config.toml") << text;
-  };
-  const auto resume = [&] {
-    return run_command(quoted(kOnsac) + " train --resume " + quoted(run.string()));
+    ASSERT_NO_FATAL_FAILURE(edit_run_config(run, from, to));
   };
   edit("reset_noise_scale = 0.005", "reset_noise_scale = 0.1");
-  auto r = resume();
+  auto r = run_command(resume(run));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("checkpoint: env.task.reset_noise_scale = 0.005"), std::string::npos)
       << r.output;
@@ -269,7 +272,7 @@ TEST(TrainCommand, ResumeRefusesAnEditedConfigButExtendsTheBudget) {
       << r.output;
   edit("reset_noise_scale = 0.1", "reset_noise_scale = 0.005");
   edit("total_steps = 10000", "total_steps = 12000");
-  r = resume();
+  r = run_command(resume(run));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("done: 12"), std::string::npos) << r.output;
 }
@@ -297,18 +300,9 @@ plot = false
   ASSERT_EQ(run_command(train(cfg, dir / "whole", "--set train.total_steps=2000")).exit_code, 0);
   const fs::path run = dir / "run";
   ASSERT_EQ(run_command(train(cfg, run)).exit_code, 0);
-  std::ifstream in(run / "config.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"threads = 1", "threads = 2"},
-                                 {"total_steps = 1000", "total_steps = 2000"}}) {
-    const auto at = text.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-  }
-  std::ofstream(run / "config.toml") << text;
-  const auto r = run_command(quoted(kOnsac) + " train --resume " + quoted(run.string()));
+  ASSERT_NO_FATAL_FAILURE(edit_run_config(run, "threads = 1", "threads = 2"));
+  ASSERT_NO_FATAL_FAILURE(edit_run_config(run, "total_steps = 1000", "total_steps = 2000"));
+  const auto r = run_command(resume(run));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(metrics_without_time(dir / "whole"), metrics_without_time(run));
 }
@@ -423,8 +417,8 @@ plot = false
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_NE(ok.output.find("fixture-sgd 0.3.1 (" + good + ")"), std::string::npos) << ok.output;
 
-  const auto bad = run_command(train(write_config(dir, job), dir / "r2",
-                                     "--set optimizer.critic.fail=true"));
+  const auto bad =
+      run_command(train(write_config(dir, job), dir / "r2", "--set optimizer.critic.fail=true"));
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("error: optimizer.critic.plugin: " + good +
                             ": plugin 'fixture-sgd' failed to create its object: asked to fail"),
@@ -458,9 +452,9 @@ plot = false
   ASSERT_EQ(run_command(train(write_config(dir / "other", kRandomJob), dir / "none")).exit_code, 0);
   const auto none = run_command(train(cfg, dir / "none", "--force"));
   EXPECT_EQ(none.exit_code, 1) << none.output;
-  for (const char* expected : {"stopped: at env step ", "critic 0 loss is nan",
-                               "no checkpoint had been written yet",
-                               "lower the learning rates ([optimizer.*] learning_rate)"})
+  for (const char* expected :
+       {"stopped: at env step ", "critic 0 loss is nan", "no checkpoint had been written yet",
+        "lower the learning rates ([optimizer.*] learning_rate)"})
     EXPECT_NE(none.output.find(expected), std::string::npos) << expected << "\n" << none.output;
   EXPECT_FALSE(fs::exists(dir / "none" / "checkpoint.bin"));
 
@@ -489,8 +483,7 @@ TEST(TrainCommand, AFailedWriteStopsTheRunCleanlyAndItResumes) {
         std::string("raise a file-size limit (ulimit -f)"),
         "onsac train --resume " + (dir / "limited").string()})
     EXPECT_NE(r.output.find(expected), std::string::npos) << expected << "\n" << r.output;
-  const auto resumed =
-      run_command(quoted(kOnsac) + " train --resume " + quoted((dir / "limited").string()));
+  const auto resumed = run_command(resume(dir / "limited"));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_EQ(metrics_without_time(dir / "whole"), metrics_without_time(dir / "limited"));
 
