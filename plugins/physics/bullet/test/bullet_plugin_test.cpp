@@ -82,17 +82,20 @@ TEST(BulletPlugin, EveryTaskThroughThePluginMatchesTheLinkedGlue) {
   }
 }
 
-// The observation after 25 steps of a fixed action sequence (observation_after) from the
-// noise-free reset state, with these [env.engine] lines.
-std::vector<double> rollout_with(const std::string& engine_lines) {
+// The task on the bullet plugin from its noise-free reset state, with these [env.engine] lines.
+std::unique_ptr<onsac::env::Env> bullet_env(const std::string& task,
+                                            const std::string& engine_lines) {
   setenv("ONSAC_DATA_DIR", source_dir().c_str(), 1);
-  const auto cfg = onsac::env::read_env_config(onsac::config::Document::parse(
-      "[env]\nplugin = \"bullet\"\n[env.task]\nid = \"Hopper-v5\"\nreset_noise_scale = 0\n"
-      "[env.engine]\n" +
-          engine_lines,
-      "test.toml"));
-  auto env = onsac::env::make_env(cfg, registry(), 0);
-  return onsac::test::observation_after(*env);
+  const auto cfg = onsac::env::read_env_config(
+      onsac::config::Document::parse("[env]\nplugin = \"bullet\"\n[env.task]\nid = \"" + task +
+                                         "\"\nreset_noise_scale = 0\n[env.engine]\n" + engine_lines,
+                                     "test.toml"));
+  return onsac::env::make_env(cfg, registry(), 0);
+}
+
+// The observation after 25 steps of a fixed action sequence (observation_after) of Hopper.
+std::vector<double> rollout_with(const std::string& engine_lines) {
+  return onsac::test::observation_after(*bullet_env("Hopper-v5", engine_lines));
 }
 
 TEST(BulletPlugin, EngineParametersAreCheckedAndUsed) {
@@ -128,15 +131,8 @@ TEST(BulletPlugin, EngineParametersAreCheckedAndUsed) {
 // Two worlds with different engine options in one process (Bullet's contact callback is a
 // process-wide function): each steps exactly as it does alone.
 TEST(BulletPlugin, WorldsWithDifferentFrictionRulesCoexist) {
-  setenv("ONSAC_DATA_DIR", source_dir().c_str(), 1);
   const auto make = [](const std::string& rule) {
-    return onsac::env::make_env(
-        onsac::env::read_env_config(onsac::config::Document::parse(
-            "[env]\nplugin = \"bullet\"\n[env.task]\nid = \"HalfCheetah-v5\"\nreset_noise_scale = "
-            "0\n[env.engine]\nfriction_combine = \"" +
-                rule + "\"\n",
-            "test.toml")),
-        registry(), 0);
+    return bullet_env("HalfCheetah-v5", "friction_combine = \"" + rule + "\"\n");
   };
   const int steps = 100;
   const auto alone_max = onsac::test::observation_after(*make("max"), steps);
@@ -148,8 +144,7 @@ TEST(BulletPlugin, WorldsWithDifferentFrictionRulesCoexist) {
   a->reset(oa);
   b->reset(ob);
   for (int t = 0; t < steps; ++t) {
-    for (std::size_t i = 0; i < act.size(); ++i)
-      act[i] = 0.5 * std::sin(0.3 * t + static_cast<double>(i));
+    for (std::size_t i = 0; i < act.size(); ++i) act[i] = onsac::test::probe_action(t, i);
     a->step(act, oa);
     b->step(act, ob);
   }
