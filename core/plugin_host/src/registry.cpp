@@ -14,6 +14,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 namespace onsac::host {
@@ -110,85 +111,96 @@ std::string check_params(const onsac_plugin_info& info) {
   return {};
 }
 
+// A candidate file read as this host's kind of ELF (64-bit, little-endian): its size, its header,
+// and byte ranges that are checked against the size before anything is allocated or read.
+struct ElfFile {
+  std::ifstream in;
+  std::uint64_t size = 0;
+  Elf64_Ehdr eh{};
+  bool elf = false;         // a whole header of this host's kind (others are left to dlopen)
+  bool cut_header = false;  // starts as an ELF file but ends inside its header
+
+  explicit ElfFile(const fs::path& file) : in(file, std::ios::binary | std::ios::ate) {
+    if (!in) return;
+    size = static_cast<std::uint64_t>(in.tellg());
+    in.seekg(0);
+    if (!in.read(reinterpret_cast<char*>(&eh), sizeof eh)) {
+      cut_header = size >= SELFMAG && std::memcmp(&eh, ELFMAG, SELFMAG) == 0;
+      return;
+    }
+    elf = std::memcmp(eh.e_ident, ELFMAG, SELFMAG) == 0 && eh.e_ident[EI_CLASS] == ELFCLASS64 &&
+          eh.e_ident[EI_DATA] == ELFDATA2LSB;
+  }
+  bool inside(std::uint64_t off, std::uint64_t n) const { return off <= size && n <= size - off; }
+  // n bytes from off; empty when they are not all inside the file.
+  std::string read(std::uint64_t off, std::uint64_t n) {
+    std::string bytes;
+    if (!inside(off, n)) return bytes;
+    bytes.assign(n, '\0');
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(off));
+    if (!in.read(bytes.data(), static_cast<std::streamsize>(n))) bytes.clear();
+    return bytes;
+  }
+};
+
 // A file whose headers promise more bytes than it has (a truncated copy, an interrupted
 // download or build) must never reach dlopen: mapping past its end kills the process with SIGBUS
-// before any message. Checks the ELF header, the program and section header tables and that every
-// loadable segment lies inside the file. Returns the reason, or "" when the file looks whole
-// (non-ELF files are left to dlopen, which refuses them with a message).
-std::string truncated_elf(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return {};
-  in.seekg(0, std::ios::end);
-  const auto size = static_cast<std::uint64_t>(in.tellg());
-  in.seekg(0);
-  Elf64_Ehdr eh{};
-  if (!in.read(reinterpret_cast<char*>(&eh), sizeof eh))
-    return size >= SELFMAG && std::memcmp(&eh, ELFMAG, SELFMAG) == 0
-               ? "truncated: " + std::to_string(size) + " bytes, not even a whole ELF header"
-               : std::string();
-  // Only this host's kind of ELF is read (64-bit, little-endian); dlopen refuses the others.
-  if (std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64 ||
-      eh.e_ident[EI_DATA] != ELFDATA2LSB)
-    return {};
+// before any message. Checks the program and section header tables and that every loadable
+// segment lies inside the file. Returns the reason, or "" when the file looks whole.
+std::string truncated_elf(ElfFile& f) {
+  if (f.cut_header)
+    return "truncated: " + std::to_string(f.size) + " bytes, not even a whole ELF header";
+  if (!f.elf) return {};
   const auto past_end = [&](std::uint64_t off, std::uint64_t n, const char* what) {
-    if (off <= size && n <= size - off) return std::string();
-    return "truncated: its " + std::string(what) + " (" + std::to_string(n) +
-           " bytes from byte " + std::to_string(off) + ") lies beyond its end: the file has " +
-           std::to_string(size) + " bytes";
+    if (f.inside(off, n)) return std::string();
+    return "truncated: its " + std::string(what) + " (" + std::to_string(n) + " bytes from byte " +
+           std::to_string(off) + ") lies beyond its end: the file has " + std::to_string(f.size) +
+           " bytes";
   };
-  if (auto r = past_end(eh.e_phoff, std::uint64_t{eh.e_phnum} * eh.e_phentsize,
-                        "program header table");
-      !r.empty())
-    return r;
+  const Elf64_Ehdr& eh = f.eh;
+  const std::uint64_t ph_bytes = std::uint64_t{eh.e_phnum} * eh.e_phentsize;
+  if (auto r = past_end(eh.e_phoff, ph_bytes, "program header table"); !r.empty()) return r;
   if (eh.e_shoff != 0)
     if (auto r = past_end(eh.e_shoff, std::uint64_t{eh.e_shnum} * eh.e_shentsize,
                           "section header table");
         !r.empty())
       return r;
   if (eh.e_phentsize != sizeof(Elf64_Phdr)) return {};
-  for (int i = 0; i < eh.e_phnum; ++i) {
-    Elf64_Phdr ph{};
-    in.seekg(static_cast<std::streamoff>(eh.e_phoff + static_cast<std::uint64_t>(i) * sizeof ph));
-    if (!in.read(reinterpret_cast<char*>(&ph), sizeof ph)) return "unreadable program header";
+  const std::string table = f.read(eh.e_phoff, ph_bytes);
+  for (std::size_t off = 0; off + sizeof(Elf64_Phdr) <= table.size(); off += sizeof(Elf64_Phdr)) {
+    Elf64_Phdr ph;
+    std::memcpy(&ph, table.data() + off, sizeof ph);
     if (ph.p_type != PT_LOAD) continue;
     if (auto r = past_end(ph.p_offset, ph.p_filesz, "loadable segment"); !r.empty()) return r;
   }
   return {};
 }
 
-// Whether the file's dynamic symbol table defines `symbol`: 1 yes, 0 no, -1 cannot tell (not
-// ELF64, no section headers). A library that is not a plugin is then refused without being
+// Whether the file's dynamic symbol table defines `symbol`: 1 yes, 0 no, -1 cannot tell (another
+// kind of ELF, no section headers). A library that is not a plugin is then refused without being
 // loaded, so its constructors never run (a search path may name a directory of other libraries).
-int elf_defines(const fs::path& file, const char* symbol) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) return -1;
-  const auto size = static_cast<std::uint64_t>(in.tellg());
-  in.seekg(0);
-  Elf64_Ehdr eh{};
-  if (!in.read(reinterpret_cast<char*>(&eh), sizeof eh) ||
-      std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0 || eh.e_ident[EI_CLASS] != ELFCLASS64 ||
-      eh.e_ident[EI_DATA] != ELFDATA2LSB || eh.e_shoff == 0 || eh.e_shentsize != sizeof(Elf64_Shdr) || eh.e_shnum == 0)
+int elf_defines(ElfFile& f, const char* symbol) {
+  const Elf64_Ehdr& eh = f.eh;
+  if (!f.elf || eh.e_shoff == 0 || eh.e_shentsize != sizeof(Elf64_Shdr) || eh.e_shnum == 0)
     return -1;
-  std::vector<Elf64_Shdr> sh(eh.e_shnum);
-  in.seekg(static_cast<std::streamoff>(eh.e_shoff));
-  if (!in.read(reinterpret_cast<char*>(sh.data()),
-               static_cast<std::streamsize>(sh.size() * sizeof(Elf64_Shdr))))
-    return -1;
-  const auto read = [&](const Elf64_Shdr& h) {
-    std::string bytes;
-    if (h.sh_offset > size || h.sh_size > size - h.sh_offset) return bytes;  // a corrupt header
-    bytes.assign(h.sh_size, '\0');
-    in.seekg(static_cast<std::streamoff>(h.sh_offset));
-    if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) bytes.clear();
-    return bytes;
+  const std::string table = f.read(eh.e_shoff, std::uint64_t{eh.e_shnum} * sizeof(Elf64_Shdr));
+  if (table.empty()) return -1;
+  const auto section = [&](std::size_t k) {
+    Elf64_Shdr h;
+    std::memcpy(&h, table.data() + k * sizeof h, sizeof h);
+    return h;
   };
   bool any = false;
-  for (const Elf64_Shdr& h : sh) {
-    if (h.sh_type != SHT_DYNSYM || h.sh_entsize != sizeof(Elf64_Sym) || h.sh_link >= sh.size())
+  for (std::size_t k = 0; k < eh.e_shnum; ++k) {
+    const Elf64_Shdr h = section(k);
+    if (h.sh_type != SHT_DYNSYM || h.sh_entsize != sizeof(Elf64_Sym) || h.sh_link >= eh.e_shnum)
       continue;
     any = true;
-    const std::string syms = read(h), names = read(sh[h.sh_link]);
-    if (syms.empty() || names.empty()) return -1;
+    const Elf64_Shdr strtab = section(h.sh_link);
+    const std::string syms = f.read(h.sh_offset, h.sh_size),
+                      names = f.read(strtab.sh_offset, strtab.sh_size);
+    if (syms.empty() || names.empty()) return -1;  // sizes beyond the file: a corrupt table
     for (std::size_t off = 0; off + sizeof(Elf64_Sym) <= syms.size(); off += sizeof(Elf64_Sym)) {
       Elf64_Sym sym;
       std::memcpy(&sym, syms.data() + off, sizeof sym);
@@ -202,10 +214,8 @@ int elf_defines(const fs::path& file, const char* symbol) {
 // Boost.DLL appends the errno of the failed call to dlopen's own message; after dlopen that is a
 // leftover (often "Bad file descriptor") that only confuses.
 std::string load_error(std::string what) {
-  for (const char* tail : {": Bad file descriptor", ": Success"})
-    if (what.size() > std::strlen(tail) &&
-        what.compare(what.size() - std::strlen(tail), std::string::npos, tail) == 0)
-      what.erase(what.size() - std::strlen(tail));
+  for (const std::string_view tail : {": Bad file descriptor", ": Success"})
+    if (what.ends_with(tail)) what.erase(what.size() - tail.size());
   return what;
 }
 
@@ -229,14 +239,14 @@ std::vector<SearchDir> search_path(std::span<const fs::path> first, std::string_
 
 PluginDescriptor inspect(const fs::path& file) {
   const std::string where = file.string();
-  if (const std::string t = truncated_elf(file); !t.empty())
+  ElfFile elf(file);
+  if (const std::string t = truncated_elf(elf); !t.empty())
     throw PluginError(where + ": cannot be loaded: " + t +
                       "; rebuild or reinstall the plugin (or remove the file)");
   const std::string not_a_plugin =
-      where +
-      ": not an onsac plugin: it exports no '" ONSAC_PLUGIN_ENTRY_SYMBOL
-      "' symbol (define one with ONSAC_PLUGIN from <onsac/plugin_sdk.hpp>)";
-  if (elf_defines(file, ONSAC_PLUGIN_ENTRY_SYMBOL) == 0) throw NotAPlugin(not_a_plugin);
+      where + ": not an onsac plugin: it exports no '" ONSAC_PLUGIN_ENTRY_SYMBOL
+              "' symbol (define one with ONSAC_PLUGIN from <onsac/plugin_sdk.hpp>)";
+  if (elf_defines(elf, ONSAC_PLUGIN_ENTRY_SYMBOL) == 0) throw NotAPlugin(not_a_plugin);
   auto library = std::make_shared<boost::dll::shared_library>();
   try {
     library->load(boost::dll::fs::path(where),

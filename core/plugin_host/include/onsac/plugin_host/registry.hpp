@@ -11,8 +11,9 @@
 // table has no onsac_plugin_entry (not a plugin: it is never loaded, its constructors never run)
 // are refused. The others are dlopen()ed with RTLD_NOW | RTLD_LOCAL, asked for their
 // onsac_plugin_entry (which may not throw out of the host), and checked: ABI version, info record
-// size, compiler identity, and the size/alignment of every exchanged structure. A file that fails is kept in rejected() with the
-// reason. Libraries are never unloaded during the process (see docs/architecture.md).
+// size, compiler identity, and the size/alignment of every exchanged structure. A file that fails
+// is kept in rejected() with the reason. Libraries are never unloaded during the process (see
+// docs/architecture.md).
 #pragma once
 
 #include <onsac/plugin.h>
