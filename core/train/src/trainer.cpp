@@ -127,8 +127,7 @@ void Trainer::check_config(const Checkpoint& c) const {
       "the configuration of " + dir_.string() +
       " changed since its checkpoint was written (only [train] and agent.threads may change on "
       "--resume):" +
-      diff +
-      "\nrestore those values, or start a new run with --config");
+      diff + "\nrestore those values, or start a new run with --config");
 }
 
 void Trainer::evaluate_into(std::vector<double>& row, std::size_t first) {
@@ -190,21 +189,20 @@ RunOutcome Trainer::run(bool resume) {
     return NumericalError(
         "at env step " + std::to_string(algo_.env_steps()) + " (iteration " +
         std::to_string(iteration_ + 1) + "): " + e.what() + "; " +
-        (have_checkpoint
-             ? "the last good checkpoint is kept in " + checkpoint_file.string()
-             : std::string("no checkpoint had been written yet")) +
+        (have_checkpoint ? "the last good checkpoint is kept in " + checkpoint_file.string()
+                         : std::string("no checkpoint had been written yet")) +
         ". A resume would repeat the same steps: lower the learning rates ([optimizer.*] "
         "learning_rate) or check the task and its engine settings, and start a new run");
   };
   const auto io_failure = [&](const std::runtime_error& e) {
     progress.finish("");
     const std::string fix = "free space, raise a file-size limit (ulimit -f) or fix the directory";
-    return CheckpointError(std::string(e.what()) + "; " +
-                           (have_checkpoint
-                                ? "the last checkpoint is intact: " + fix +
-                                      ", then continue with: onsac train --resume " + dir_.string()
-                                : "no checkpoint had been written yet: " + fix +
-                                      ", then start the run again"));
+    return CheckpointError(
+        std::string(e.what()) + "; " +
+        (have_checkpoint
+             ? "the last checkpoint is intact: " + fix +
+                   ", then continue with: onsac train --resume " + dir_.string()
+             : "no checkpoint had been written yet: " + fix + ", then start the run again"));
   };
   const auto save = [&] {
     try {

@@ -97,7 +97,7 @@ bool contact_added(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int,
   const int a = index(d0, i0), b = index(d1, i1);
   const int condim = std::max(d0->condim[a], d1->condim[b]);
   const double mu = d0->multiply_friction ? d0->friction[a] * d1->friction[b]
-                                        : std::max(d0->friction[a], d1->friction[b]);
+                                          : std::max(d0->friction[a], d1->friction[b]);
   cp.m_combinedFriction = condim <= 1 ? 0.0 : mu;
   cp.m_combinedRollingFriction = 0.0;
   cp.m_combinedSpinningFriction = 0.0;
