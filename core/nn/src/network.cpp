@@ -76,6 +76,17 @@ Network<T>::Network(const MlpSpec& spec, Index members) : spec_(spec), K_(member
     for (Index k = 0; k < K_; ++k)
       for (Index r0 = 0; r0 < out_[l]; r0 += kRowBlock)
         row_tasks_.push_back({l, k, r0, std::min(out_[l], r0 + kRowBlock)});
+  // One-member mode: member k's row blocks of every layer (its layer-0 rows of the fused matrix
+  // in blocks of their own, so that no block spans two members).
+  solo_rows_.resize(static_cast<std::size_t>(K_));
+  for (Index k = 0; k < K_; ++k) {
+    auto& tasks = solo_rows_[static_cast<std::size_t>(k)];
+    for (Index r0 = 0; r0 < out_[0]; r0 += kRowBlock)
+      tasks.push_back({0, -1, k * out_[0] + r0, k * out_[0] + std::min(out_[0], r0 + kRowBlock)});
+    for (Index l = 1; l < L_; ++l)
+      for (Index r0 = 0; r0 < out_[l]; r0 += kRowBlock)
+        tasks.push_back({l, k, r0, std::min(out_[l], r0 + kRowBlock)});
+  }
 
   wt_off_.resize(static_cast<std::size_t>(L_ + 1));
   Index woff = 0;
@@ -163,11 +174,29 @@ void Network<T>::set_chunk_cols(Index c) {
 }
 
 template <class T>
-View<T> Network<T>::act(const Buffer& buf, Index l, Index k, Index j0, Index nc) const noexcept {
-  const Index rows = K_ * out_[static_cast<std::size_t>(l)];
-  T* base = const_cast<T*>(buf.data());
-  return {base + k * out_[static_cast<std::size_t>(l)] + j0 * rows,
-          out_[static_cast<std::size_t>(l)], nc, rows};
+View<T> Network<T>::act(Ws w, Index l, Index k, Index j0, Index nc) const noexcept {
+  const auto i = static_cast<std::size_t>(l);
+  const Index o = out_[i];
+  // One-member mode: every member's activations go through the same out_l x cap buffers.
+  const Index rows = solo_ ? o : K_ * o;
+  const Index r0 = solo_ ? 0 : k * o;
+  const std::vector<Buffer>* set = nullptr;
+  switch (w) {
+    case Ws::zx:
+      set = solo_ ? &zx1_ : &zx_;
+      break;
+    case Ws::h:
+      set = solo_ ? &h1_ : &h_;
+      break;
+    case Ws::d:
+      set = solo_ ? &d1_ : &d_;
+      break;
+    case Ws::dz:
+      set = solo_ ? &dz1_ : &dz_;
+      break;
+  }
+  T* base = const_cast<T*>((*set)[i].data());
+  return {base + r0 + j0 * rows, o, nc, rows};
 }
 
 template <class T>
@@ -202,6 +231,7 @@ View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep,
   if (X.rows != in_[0])
     throw std::invalid_argument("nn: forward input has the wrong number of rows");
   if (X.cols > cap_) reserve(X.cols);
+  solo_ = solo_fwd_ = false;
   x_ = {x_copy_.data(), in_[0], X.cols, in_[0]};
   fwd_cols_ = X.cols;
   split_ = split;
@@ -252,14 +282,12 @@ void Network<T>::forward_member_chunk(int worker, Index k, Index j0, Index nc, b
   T* scratch = keep ? nullptr : fwd_scratch_.per_worker[static_cast<std::size_t>(worker)].data();
   const Index half = keep ? 0 : static_cast<Index>(fwd_scratch_.per_worker[0].size()) / 2;
   auto z_of = [&](Index l, Index k) -> View<T> {
-    if (keep)
-      return act(ln ? zx_[static_cast<std::size_t>(l)] : h_[static_cast<std::size_t>(l)], l, k, j0,
-                 nc);
+    if (keep) return act(ln ? Ws::zx : Ws::h, l, k, j0, nc);
     const Index o = out_[static_cast<std::size_t>(l)];
     return {scratch + (ln ? 0 : (l % 2) * half), o, nc, o};
   };
   auto h_of = [&](Index l, Index k) -> View<T> {
-    if (keep) return act(h_[static_cast<std::size_t>(l)], l, k, j0, nc);
+    if (keep) return act(Ws::h, l, k, j0, nc);
     const Index o = out_[static_cast<std::size_t>(l)];
     return {scratch + (ln ? half : (l % 2) * half), o, nc, o};
   };
@@ -304,6 +332,8 @@ template <class T>
 void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, ThreadPool* pool) {
   if (dY.rows != K_ * out_.back() || dY.cols > kept_cols_)
     throw std::invalid_argument("nn: backward gradient does not match the last forward");
+  if (solo_fwd_)
+    throw std::logic_error("nn: backward after begin_members (use backward_one, or forward again)");
   if (dX && (dX->rows != in_[0] || dX->cols != dY.cols))
     throw std::invalid_argument("nn: backward input-gradient matrix has the wrong shape");
   if (mode == GradMode::skip && dX == nullptr) return;
@@ -442,19 +472,19 @@ void Network<T>::backward_member_chunk(int worker, Index k, Index j0, Index nc) 
       if (l + 1 == L_) {
         dz = {dy_.data + k * out_[i] + j0 * dy_.ld, out_[i], nc, dy_.ld};
       } else {
-        dz = act(ln ? dz_[i] : d_[i], l, k, j0, nc);
+        dz = act(ln ? Ws::dz : Ws::d, l, k, j0, nc);
       }
       // dL/dh of layer l - 1: with LayerNorm a temporary that stays in this core's cache (the
       // LayerNorm backward turns it into dz at once), otherwise the kept dz.
       const Index o = out_[i - 1];
       const View<T> dh =
           ln ? View<T>{bwd_scratch_.per_worker[static_cast<std::size_t>(worker)].data(), o, nc, o}
-             : act(d_[i - 1], l - 1, k, j0, nc);
+             : act(Ws::d, l - 1, k, j0, nc);
       gemm::nn(in_[i], nc, out_[i], wt(worker, l, k), in_[i], dz.data, dz.ld, dh.data, dh.ld,
                gemm::Init::zero);
-      const View<const T> h = act(h_[i - 1], l - 1, k, j0, nc);
+      const View<const T> h = act(Ws::h, l - 1, k, j0, nc);
       if (ln) {
-        const View<T> xh = act(zx_[i - 1], l - 1, k, j0, nc);
+        const View<T> xh = act(Ws::zx, l - 1, k, j0, nc);
         // With parameter gradients, also this chunk's share of the LayerNorm gain/bias gradients
         // (in the same pass over dY and xhat).
         T* part = nullptr;
@@ -462,7 +492,7 @@ void Network<T>::backward_member_chunk(int worker, Index k, Index j0, Index nc) 
         if (mode_ != GradMode::skip)
           part = ln_part_[i - 1].data() + (j0 / chunk_) * 2 * rows + k * out_[i - 1];
         layer_norm_tanh_backward<T>(dh, h, xh, rstd_[i - 1].data() + k * cap_ + j0,
-                                    ln_gain(l - 1, k), act(dz_[i - 1], l - 1, k, j0, nc), part,
+                                    ln_gain(l - 1, k), act(Ws::dz, l - 1, k, j0, nc), part,
                                     part ? part + rows : nullptr);
       } else {
         tanh_backward<T>(h, dh, dh);
@@ -504,6 +534,11 @@ void Network<T>::param_task(const RowTask& t) noexcept {
     const Index rows = K_ * out_[0];
     if (last) {
       dz = {dy_.data + t.r0, rb, B, dy_.ld};
+    } else if (solo_) {
+      // One-member mode: the block lies in one member's rows (solo_rows_), whose deltas are in
+      // the one-member buffer.
+      const Index o = out_[0];
+      dz = {(ln ? dz1_[0] : d1_[0]).data() + t.r0 % o, rb, B, o};
     } else {
       dz = {(ln ? dz_[0] : d_[0]).data() + t.r0, rb, B, rows};
     }
@@ -514,10 +549,10 @@ void Network<T>::param_task(const RowTask& t) noexcept {
     if (last) {
       dz = {dy_.data + t.k * out_[i] + t.r0, rb, B, dy_.ld};
     } else {
-      const View<T> a = act(ln ? dz_[i] : d_[i], t.l, t.k, 0, B);
+      const View<T> a = act(ln ? Ws::dz : Ws::d, t.l, t.k, 0, B);
       dz = {a.data + t.r0, rb, B, a.ld};
     }
-    x = act(h_[i - 1], t.l - 1, t.k, 0, B);
+    x = act(Ws::h, t.l - 1, t.k, 0, B);
     const Slot& s = slot(t.l, t.k);
     dw = {grads_ + s.W + t.r0, rb, in_[i], s.ldW};
     db = grads_ + s.b + t.r0;
@@ -541,6 +576,86 @@ void Network<T>::param_task(const RowTask& t) noexcept {
       dgain += ConstVectorMap<T>(part + c * 2 * rows + rows + r0, rb);
     }
   }
+}
+
+template <class T>
+void Network<T>::begin_members(View<const T> X, Index keep) {
+  if (X.rows != in_[0])
+    throw std::invalid_argument("nn: forward input has the wrong number of rows");
+  if (X.cols > cap_) reserve(X.cols);
+  if (solo_cap_ != cap_) {
+    solo_cap_ = cap_;
+    const bool ln = spec_.layer_norm;
+    for (auto* set : {&zx1_, &h1_, &d1_, &dz1_}) set->resize(static_cast<std::size_t>(L_));
+    for (Index l = 0; l + 1 < L_; ++l) {
+      const auto i = static_cast<std::size_t>(l);
+      const auto n = static_cast<std::size_t>(out_[i] * cap_);
+      h1_[i].assign(n, T(0));
+      if (ln) {
+        zx1_[i].assign(n, T(0));
+        dz1_[i].assign(n, T(0));
+      } else {
+        d1_[i].assign(n, T(0));
+      }
+    }
+  }
+  x_ = {x_copy_.data(), in_[0], X.cols, in_[0]};
+  x_in_ = X;
+  fwd_cols_ = X.cols;
+  split_ = WorkSplit::members;
+  const Index chunk = chunk_;
+  solo_chunks_ = (X.cols + chunk - 1) / chunk;
+  solo_keep_ = keep < 0 ? solo_chunks_ : std::min(solo_chunks_, (keep + chunk - 1) / chunk);
+  kept_cols_ = std::min(X.cols, solo_keep_ * chunk);
+  if (solo_keep_ < solo_chunks_) ensure_scratch(fwd_scratch_, 1, 2);
+  if (spec_.layer_norm && L_ > 1) ensure_scratch(bwd_scratch_, 1, 1);
+  if (wt_.empty()) size_wt(1);
+  ++call_;  // the transposed weights are made afresh in this step
+  solo_ = solo_fwd_ = true;
+  solo_next_ = 0;
+  solo_fwd_k_ = -1;
+}
+
+template <class T>
+View<const T> Network<T>::forward_one(Index k) {
+  if (!solo_ || k != solo_next_)
+    throw std::logic_error(
+        "nn: forward_one out of order (begin_members, then each member in turn)");
+  // The columns without kept activations first: the kept ones are then the most recent writes
+  // when the backward reads them, last chunk first.
+  const Index chunk = chunk_;
+  auto run = [&](Index c) {
+    const Index j0 = c * chunk, nc = std::min(chunk, fwd_cols_ - j0);
+    if (k == 0)
+      for (Index j = j0; j < j0 + nc; ++j)
+        std::copy_n(x_in_.col(j), in_[0], x_copy_.data() + j * in_[0]);
+    forward_member_chunk(0, k, j0, nc, c < solo_keep_);
+  };
+  for (Index c = solo_keep_; c < solo_chunks_; ++c) run(c);
+  for (Index c = 0; c < solo_keep_; ++c) run(c);
+  solo_fwd_k_ = k;
+  const Index rows = K_ * out_.back();
+  return {y_.data() + k * out_.back(), out_.back(), fwd_cols_, rows};
+}
+
+template <class T>
+void Network<T>::backward_one(Index k, View<const T> dY) {
+  if (!solo_ || k != solo_next_ || solo_fwd_k_ != k)
+    throw std::logic_error("nn: backward_one out of order (forward_one(k) first)");
+  if (dY.rows != K_ * out_.back() || dY.cols > kept_cols_ || dY.cols < 1)
+    throw std::invalid_argument("nn: backward gradient does not match the last forward");
+  dy_ = dY;
+  mode_ = GradMode::overwrite;
+  want_dx_ = false;
+  const Index B = dY.cols, chunk = chunk_;
+  const Index n_chunks = (B + chunk - 1) / chunk;
+  if (L_ > 1)
+    for (Index c = n_chunks - 1; c >= 0; --c) {
+      const Index j0 = c * chunk;
+      backward_member_chunk(0, k, j0, std::min(chunk, B - j0));
+    }
+  for (const RowTask& t : solo_rows_[static_cast<std::size_t>(k)]) param_task(t);
+  if (++solo_next_ == K_) solo_ = false;
 }
 
 template <class T>

@@ -248,3 +248,82 @@ TEST(Ensemble, ForwardKeepingAPrefixGivesTheSameOutputsAndGradients) {
 }
 
 }  // namespace
+
+namespace {
+
+// The one-core critic step member by member (begin_members, forward_one, backward_one) against
+// forward(X, keep) + backward(dY): the same output rows and gradients, bit for bit, with and
+// without LayerNorm, for one to three hidden layers (widths that are no multiple of the 64-row
+// gradient blocks or of the 16-float vectors, so that a fused layer-0 block of the whole-ensemble
+// step spans two members), outputs of width 1 and 2, and kept prefixes of part of a chunk, whole
+// chunks and every column. backward_one(k) reads only member k's rows of dY (the others are NaN
+// here), and a normal step afterwards is unaffected.
+TEST(Ensemble, MemberByMemberStepEqualsTheWholeStep) {
+  onsac::Rng rng(10);
+  const Index B = 160;
+  const Matrix<float> X = t::random_matrix<float>(7, B, rng);
+  for (bool ln : {true, false})
+    for (const std::vector<Index>& hidden :
+         {std::vector<Index>{40}, std::vector<Index>{72, 33}, std::vector<Index>{24, 40, 17}})
+      for (Index out : {Index(1), Index(2)})
+        for (Index K : {Index(1), Index(3)})
+          for (Index keep : {Index(50), Index(64), B}) {
+            const auto spec = critic(7, hidden, out, ln);
+            const std::string where = std::to_string(ln) + " " + std::to_string(hidden.size()) +
+                                      " out " + std::to_string(out) + " K " + std::to_string(K) +
+                                      " keep " + std::to_string(keep);
+            nn::Ensemble<float> whole(spec, K), solo(spec, K);
+            onsac::Rng i1(5), i2(5);
+            whole.init(i1);
+            solo.init(i2);
+            const Matrix<float> dQ = t::random_matrix<float>(K * out, keep, rng);
+            const Matrix<float> q = whole.forward(X, keep);
+            whole.backward(dQ);
+            solo.begin_members(X, keep);
+            for (Index k = 0; k < K; ++k) {
+              const Matrix<float> qk = solo.forward_one(k);
+              ASSERT_EQ(qk.rows(), out);
+              EXPECT_EQ(qk, q.middleRows(k * out, out)) << where << " member " << k;
+              Matrix<float> dk = Matrix<float>::Constant(K * out, keep, std::nanf(""));
+              dk.middleRows(k * out, out) = dQ.middleRows(k * out, out);
+              solo.backward_one(k, dk);
+            }
+            EXPECT_EQ(solo.output().leftCols(B), q) << where;
+            EXPECT_TRUE(
+                std::equal(whole.grads().begin(), whole.grads().end(), solo.grads().begin()))
+                << where;
+            // Back in the normal mode.
+            const Matrix<float> q2 = solo.forward(X, keep);
+            solo.backward(dQ);
+            EXPECT_EQ(q2, q) << where;
+            EXPECT_TRUE(
+                std::equal(whole.grads().begin(), whole.grads().end(), solo.grads().begin()))
+                << where;
+          }
+}
+
+TEST(Ensemble, MemberByMemberStepRefusesMisuse) {
+  onsac::Rng rng(11);
+  const auto spec = critic(5, {24, 16}, 1, true);
+  const Index K = 3, B = 40;
+  const Matrix<float> X = t::random_matrix<float>(5, B, rng);
+  const Matrix<float> dQ = t::random_matrix<float>(K, 32, rng);
+  nn::Ensemble<float> ens(spec, K);
+  onsac::Rng init(6);
+  ens.init(init);
+  EXPECT_THROW(ens.forward_one(0), std::logic_error);  // no begin_members
+  ens.begin_members(X, 32);
+  EXPECT_THROW(ens.forward_one(1), std::logic_error);       // out of order
+  EXPECT_THROW(ens.backward_one(0, dQ), std::logic_error);  // before its forward
+  ens.forward_one(0);
+  EXPECT_THROW(ens.backward(dQ), std::logic_error);  // the whole-ensemble backward
+  const Matrix<float> too_many = t::random_matrix<float>(K, 33, rng);
+  EXPECT_THROW(ens.backward_one(0, too_many), std::invalid_argument);  // past the kept columns
+  ens.backward_one(0, dQ);
+  EXPECT_THROW(ens.backward_one(0, dQ), std::logic_error);  // member 0 is done
+  // A normal forward ends the member-by-member step.
+  ens.forward(X, 32);
+  EXPECT_NO_THROW(ens.backward(dQ));
+}
+
+}  // namespace

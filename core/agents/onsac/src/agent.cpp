@@ -375,18 +375,14 @@ void OnsacAgent::critic_update() {
       cs_.next_log_prob[static_cast<std::size_t>(g * B + j)] = lp(0, j);
   }
 
-  // Q_i on [s, a | s', a'] (only the (s, a) half is backpropagated).
-  if (G_ == 1) {
-    critics_->forward(cs_.input, B);
-  } else {
-    for (int k = 0; k < K_; ++k)
-      critics_->forward_member(k, cs_.input.middleCols(2 * B * k, 2 * B), B);
-  }
-  const auto Q = critics_->output();  // K x 2B
-
-  // The bootstrap values: the critics' own Q_i(s', a'), or their target copies'.
-  const float* q_next = Q.data() + B * Q.outerStride();
-  std::ptrdiff_t ld = Q.outerStride();
+  // Q_i on [s, a | s', a'] (only the (s, a) half is backpropagated); the bootstrap values are the
+  // critics' own Q_i(s', a') or their target copies'. On one core with one shared minibatch, the
+  // critics go one at a time (forward, targets, loss, backward: Critics::begin_members), so that
+  // one critic's activations stay in the cache; the same bits as all critics together.
+  const bool one_by_one =
+      !pool_ && G_ == 1 && K_ > 1 && (target_ || target_mode_ == CriticTarget::self);
+  const float* q_next = nullptr;
+  std::ptrdiff_t ld = 0;
   if (target_) {
     if (G_ == 1) {
       target_->forward(cs_.input.middleCols(B, B));
@@ -398,13 +394,14 @@ void OnsacAgent::critic_update() {
     q_next = T.data();
     ld = T.outerStride();
   }
-  td_targets(q_next, ld, K_, B_, reward_.data(), mask_.data(), cs_.next_log_prob.data(),
-             G_ == 1 ? 0 : B, alpha, cfg_.gamma, target_mode_, cs_.target.data());
-
-  // Loss and its gradient w.r.t. Q_i(s_j, a_j).
+  const auto targets = [&](int first, int last) {
+    td_targets(q_next, ld, K_, B_, reward_.data(), mask_.data(), cs_.next_log_prob.data(),
+               G_ == 1 ? 0 : B, alpha, cfg_.gamma, target_mode_, cs_.target.data(), first, last);
+  };
+  // Loss of critic k and its gradient w.r.t. Q_k(s_j, a_j).
   const float scale = 2.0f / static_cast<float>(B_);
   double q_sum = 0;
-  for (int k = 0; k < K_; ++k) {
+  const auto loss = [&](int k, const nn::ConstMatrixMap<float>& Q) {
     double l = 0;
     for (nn::Index j = 0; j < B; ++j) {
       const float d = Q(k, j) - cs_.target(k, j);
@@ -414,10 +411,39 @@ void OnsacAgent::critic_update() {
     }
     cs_.loss[static_cast<std::size_t>(k)] = l / B_;
     if (!std::isfinite(l)) numerical("critic " + std::to_string(k) + " loss", l);
+  };
+  if (one_by_one) {
+    if (target_) targets(0, K_);
+    critics_->begin_members(cs_.input, B);
+    for (int k = 0; k < K_; ++k) {
+      critics_->forward_one(k);
+      const auto Q = critics_->output();
+      if (!target_) {
+        q_next = Q.data() + B * Q.outerStride();
+        ld = Q.outerStride();
+        targets(k, k + 1);
+      }
+      loss(k, Q);
+      critics_->backward_one(k, dY_);
+    }
+  } else {
+    if (G_ == 1) {
+      critics_->forward(cs_.input, B);
+    } else {
+      for (int k = 0; k < K_; ++k)
+        critics_->forward_member(k, cs_.input.middleCols(2 * B * k, 2 * B), B);
+    }
+    const auto Q = critics_->output();  // K x 2B
+    if (!target_) {
+      q_next = Q.data() + B * Q.outerStride();
+      ld = Q.outerStride();
+    }
+    targets(0, K_);
+    for (int k = 0; k < K_; ++k) loss(k, Q);
+    critics_->backward(dY_);
   }
   cs_.q_mean = q_sum / (static_cast<double>(K_) * B_);
 
-  critics_->backward(dY_);
   critic_step();
   if (target_) target_->polyak_update(*critics_, static_cast<float>(cfg_.target_tau));
   ++critic_updates_total_;

@@ -73,6 +73,22 @@ void Critics::forward_member(int k, const nn::ConstMatrixRef<float>& X, nn::Inde
   out_.row(k).head(cols_) = mlps_[static_cast<std::size_t>(k)]->forward(X, keep);
 }
 
+void Critics::begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep) {
+  if (!ensemble_) throw std::logic_error("Critics::begin_members needs the fused layout");
+  cols_ = X.cols();
+  ensemble_->begin_members(X, keep);
+}
+
+nn::ConstMatrixMap<float> Critics::forward_one(int k) {
+  if (!ensemble_) throw std::logic_error("Critics::forward_one needs the fused layout");
+  return ensemble_->forward_one(k);
+}
+
+void Critics::backward_one(int k, const nn::ConstMatrixRef<float>& dY) {
+  if (!ensemble_) throw std::logic_error("Critics::backward_one needs the fused layout");
+  ensemble_->backward_one(k, dY);
+}
+
 nn::ConstMatrixMap<float> Critics::output() const noexcept {
   if (ensemble_) return ensemble_->output();
   return {out_.data(), K_, cols_, Eigen::OuterStride<>(out_.outerStride())};

@@ -30,7 +30,8 @@ Temperature parse_temperature(std::string_view n) {
 
 void td_targets(const float* q_next, std::ptrdiff_t ld, int K, int B, const float* reward,
                 const float* mask, const float* log_prob, std::ptrdiff_t group_stride, double alpha,
-                double gamma, CriticTarget mode, float* y) noexcept {
+                double gamma, CriticTarget mode, float* y, int first, int last) noexcept {
+  if (last < 0) last = K;
   for (int j = 0; j < B; ++j) {
     const float* q = q_next + j * ld;
     double shared = 0;  // min or mean over the critics (one minibatch)
@@ -41,7 +42,7 @@ void td_targets(const float* q_next, std::ptrdiff_t ld, int K, int B, const floa
       for (int i = 0; i < K; ++i) shared += q[i];
       shared /= K;
     }
-    for (int i = 0; i < K; ++i) {
+    for (int i = first; i < last; ++i) {
       const std::ptrdiff_t s = i * group_stride + j;
       const double next = mode == CriticTarget::self ? static_cast<double>(q[i]) : shared;
       y[static_cast<std::ptrdiff_t>(j) * K + i] =

@@ -152,12 +152,30 @@ TEST(Agent, SameSeedSameRunDifferentSeedDifferentRun) {
   EXPECT_FALSE(same_bits<float>(a->actor().params(), c->actor().params()));
 }
 
-TEST(Agent, ThreadCountDoesNotChangeTheResult) {
-  auto a = make_agent(small_config(), "Hopper-v5", 3);
-  auto b = make_agent(small_config("threads = 2\n"), "Hopper-v5", 3);
+// One thread runs the critic step critic by critic (Critics::begin_members) whenever the targets
+// allow it (self, or any target with target networks), two threads all critics together: the
+// same bits, also with min targets (one thread falls back to the whole-ensemble step), with a
+// minibatch of several column chunks (40: one and a quarter) and with LayerNorm off.
+class ThreadCountTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ThreadCountTest, DoesNotChangeTheResult) {
+  auto a = make_agent(small_config(GetParam()), "Hopper-v5", 3);
+  auto b = make_agent(small_config("threads = 2\n" + GetParam()), "Hopper-v5", 3);
   EXPECT_TRUE(same_bits(run(*a, 3), run(*b, 3)));
   EXPECT_TRUE(same_bits<float>(a->critics().params(), b->critics().params()));
+  EXPECT_TRUE(same_bits<float>(a->actor().params(), b->actor().params()));
 }
+
+const char* const kThreadCountNames[] = {"self", "min", "target_networks_mean",
+                                         "batch_of_two_chunks", "no_layer_norm"};
+
+INSTANTIATE_TEST_SUITE_P(Agent, ThreadCountTest,
+                         ::testing::Values("", "critic_target = \"min\"\n",
+                                           "target_network = true\ncritic_target = \"mean\"\n",
+                                           "batch_size = 40\n", "layer_norm = false\n"),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           return std::string(kThreadCountNames[i.index]);
+                         });
 
 void expect_same_checkpoints(const train::Checkpoint& x, const train::Checkpoint& y) {
   ASSERT_EQ(x.names(), y.names());

@@ -83,6 +83,15 @@ class Ensemble {
     net_.backward(view_of<T>(dY), mode, &dx, pool_);
   }
 
+  // The critic step member by member on one core (detail/network.hpp, begin_members): the same
+  // bits as forward(X, keep) then backward(dY), with one member's workspace in the cache. The
+  // thread pool is not used. forward_one(k) returns member k's output (out x B).
+  void begin_members(const ConstMatrixRef<T>& X, Index keep) {
+    net_.begin_members(view_of<T>(X), keep);
+  }
+  ConstMatrixMap<T> forward_one(Index k) { return map(net_.forward_one(k)); }
+  void backward_one(Index k, const ConstMatrixRef<T>& dY) { net_.backward_one(k, view_of<T>(dY)); }
+
   // Member k as a stand-alone MLP of spec() (copies; for tests, export and target networks):
   // get_member fills out.params(), get_member_grads fills out.grads(), set_member reads
   // in.params().

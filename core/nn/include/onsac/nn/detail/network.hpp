@@ -84,6 +84,19 @@ class Network {
   // forward). Parameter gradients per `mode`; dX (in0 x Bb) when dX != nullptr (overwritten).
   void backward(View<const T> dY, GradMode mode, const View<T>* dX, ThreadPool* pool);
 
+  // One-core training step member by member, for the critic update: begin_members(X, keep)
+  // takes the input as forward() would (no thread pool); then for k = 0, 1, ..., K-1 in turn
+  // forward_one(k) returns member k's output row (out x B), and backward_one(k, dY) backpropagates
+  // the first B' <= keep columns of dY's member-k rows (K*out x B', the other rows are not read),
+  // overwriting member k's parameter gradients. Bit for bit the outputs and gradients of
+  // forward(X, nullptr, keep) + backward(dY, overwrite): the same kernels on the same operands.
+  // Every member's activations go through ONE out x cap workspace per layer, which stays in the
+  // cache from member to member (the K-member workspaces are 5x larger and come from memory).
+  // After backward_one(K - 1) the network is back in its normal mode; forward() may follow.
+  void begin_members(View<const T> X, Index keep);
+  View<const T> forward_one(Index k);
+  void backward_one(Index k, View<const T> dY);
+
   // Copies member k's parameters (or gradients) to / from a single network of the same spec.
   void copy_member_to(Index k, Network& single, bool grads = false) const noexcept;
   void copy_member_from(Index k, const Network& single) noexcept;
@@ -98,9 +111,10 @@ class Network {
   struct RowTask {
     Index l, k, r0, r1;  // k = -1: layer 0 fused over all members
   };
-  // Activation views of hidden layer l, member k (rows of the fused K*out_l buffers).
-  View<T> act(const std::vector<T, Eigen::aligned_allocator<T>>& buf, Index l, Index k, Index j0,
-              Index nc) const noexcept;
+  // Activation views of hidden layer l, member k: rows of the fused K*out_l workspaces, or in
+  // one-member mode the out_l x cap ones.
+  enum class Ws { zx, h, d, dz };
+  View<T> act(Ws w, Index l, Index k, Index j0, Index nc) const noexcept;
 
   // Member k's layers on columns [j0, j0 + nc) of the forward input; keep: into the workspaces.
   void forward_member_chunk(int worker, Index k, Index j0, Index nc, bool keep) noexcept;
@@ -148,6 +162,14 @@ class Network {
   // rstd (K x cap, member-major); output Y (K*out x cap).
   using Buffer = std::vector<T, Eigen::aligned_allocator<T>>;
   std::vector<Buffer> zx_, h_, d_, dz_, rstd_;
+  // One-member mode (begin_members): the same per layer, out_l x cap (sized at first use for
+  // solo_cap_ columns), member k's parameter-gradient row blocks, and the call's state.
+  std::vector<Buffer> zx1_, h1_, d1_, dz1_;
+  Index solo_cap_ = 0;
+  std::vector<std::vector<RowTask>> solo_rows_;
+  bool solo_ = false;      // act() maps to the one-member workspaces
+  bool solo_fwd_ = false;  // the last forward was begin_members (backward() would read stale data)
+  Index solo_next_ = 0, solo_fwd_k_ = -1, solo_chunks_ = 0, solo_keep_ = 0;
   // LayerNorm parameter-gradient partial sums per column chunk, per hidden layer:
   // [chunk][beta sums (K*out) | gain sums (K*out)].
   std::vector<Buffer> ln_part_;

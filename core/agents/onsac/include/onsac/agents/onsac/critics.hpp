@@ -57,6 +57,14 @@ class Critics {
   // dX = sum_i dY_i dQ_i/dX ((obs + action) x B'), parameter gradients untouched.
   void backward_input(const nn::ConstMatrixRef<float>& dY, nn::MatrixRef<float> dX);
 
+  // The critic step member by member on one core (fused layout only; nn::Ensemble::begin_members):
+  // begin_members(X, keep), then for k = 0..K-1 forward_one(k) (critic k's 1 x N row of
+  // output()) and backward_one(k, dY) (reads row k of dY, overwrites critic k's gradients). The
+  // same bits as forward(X, keep) + backward(dY).
+  void begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep);
+  nn::ConstMatrixMap<float> forward_one(int k);
+  void backward_one(int k, const nn::ConstMatrixRef<float>& dY);
+
   // Critic k as a stand-alone network of spec() (a copy; for tests and export).
   void get_member(int k, nn::Mlp<float>& out) const;
   // Critic k's gradient (of the last backward), in the layout of a stand-alone network.
