@@ -69,7 +69,7 @@ long allocations_during(const std::function<void()>& f) {
 class NoAllocation : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(NoAllocation, InTheCriticStepTheActorStepAndCollection) {
-  auto a = make_agent(small_config("threads = 2\nbatch_size = 64\n" + GetParam()), "Hopper-v5");
+  auto a = make_agent(small_config("batch_size = 64\n" + GetParam()), "Hopper-v5");
   std::vector<double> m(a->metric_names().size());
   a->iterate(m);
   a->iterate(m);  // past the warm-up: every phase has run once
@@ -91,10 +91,15 @@ TEST_P(NoAllocation, InTheCriticStepTheActorStepAndCollection) {
             per_reset * a->config().episodes_per_iteration);
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, NoAllocation,
-                         ::testing::Values("", "independent_minibatches = true\n",
-                                           "target_network = true\ncritic_target = \"min\"\n"),
-                         [](const auto& i) { return "variant" + std::to_string(i.index); });
+// Two threads: the whole-ensemble critic step; one thread: critic by critic (self targets, or
+// any with target networks), except for min targets without them.
+INSTANTIATE_TEST_SUITE_P(
+    Variants, NoAllocation,
+    ::testing::Values("threads = 2\n", "threads = 2\nindependent_minibatches = true\n",
+                      "threads = 2\ntarget_network = true\ncritic_target = \"min\"\n",
+                      "threads = 1\n", "threads = 1\ntarget_network = true\n",
+                      "threads = 1\ncritic_target = \"min\"\n"),
+    [](const auto& i) { return "variant" + std::to_string(i.index); });
 
 }  // namespace
 }  // namespace onsac::agents::test
