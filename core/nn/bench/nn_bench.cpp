@@ -91,18 +91,30 @@ void BM_CriticStep(benchmark::State& state) {
   fill_normal(r, rng);
   m.setOnes();
   X.block(0, B, t.obs, B) = next_obs;
+  // As the agent does: on one thread critic by critic (begin_members), otherwise all together.
+  const auto loss_grad = [&](nn::Index k, const auto& q, const auto& logp) {
+    for (nn::Index j = 0; j < B; ++j) {
+      const float y = r(0, j) + gamma * m(0, j) * (q(k, B + j) - alpha * logp(0, j));
+      dQ(k, j) = 2.0f * (q(k, j) - y) / float(B);
+    }
+  };
   for (auto _ : state) {
     fill_normal(eps, rng);  // not timed separately: 256 x act normals
     actor.sample(next_obs, eps);
     X.block(t.obs, B, t.act, B) = actor.actions();
-    const auto q = critics.forward(X);
     const auto logp = actor.log_prob();
-    for (nn::Index j = 0; j < B; ++j)
+    if (threads == 1) {
+      critics.begin_members(X, B);
       for (nn::Index k = 0; k < kMembers; ++k) {
-        const float y = r(0, j) + gamma * m(0, j) * (q(k, B + j) - alpha * logp(0, j));
-        dQ(k, j) = 2.0f * (q(k, j) - y) / float(B);
+        critics.forward_one(k);
+        loss_grad(k, critics.output(), logp);
+        critics.backward_one(k, dQ);
       }
-    critics.backward(dQ, nn::GradMode::overwrite);
+    } else {
+      const auto q = critics.forward(X, B);
+      for (nn::Index k = 0; k < kMembers; ++k) loss_grad(k, q, logp);
+      critics.backward(dQ, nn::GradMode::overwrite);
+    }
     benchmark::DoNotOptimize(critics.grads().data());
     benchmark::ClobberMemory();
   }
