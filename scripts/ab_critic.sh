@@ -23,8 +23,15 @@ for b in "$old" "$new"; do
 done
 
 phase_mean() {
-  "$1" bench critic --task Hopper-v5 --threads "$threads" "${@:2}" | tail -1 |
-    sed -n 's/.*"phase_mean_ms":\([0-9.eE+-]*\).*/\1/p'
+  local out
+  out=$("$1" bench critic --task Hopper-v5 --threads "$threads" "${@:2}" | tail -1 |
+    sed -n 's/.*"phase_mean_ms":\([0-9.eE+-]*\).*/\1/p')
+  if [ -z "$out" ]; then
+    echo "ab_critic.sh: '$1 bench critic' printed no phase_mean_ms (its error is above; an installed" \
+      "binary needs its prefix's share/onsac, or ONSAC_DATA_DIR)" >&2
+    exit 1
+  fi
+  echo "$out"
 }
 
 ratios=()
