@@ -180,21 +180,9 @@ View<T> Network<T>::act(Ws w, Index l, Index k, Index j0, Index nc) const noexce
   // One-member mode: every member's activations go through the same out_l x cap buffers.
   const Index rows = solo_ ? o : K_ * o;
   const Index r0 = solo_ ? 0 : k * o;
-  const std::vector<Buffer>* set = nullptr;
-  switch (w) {
-    case Ws::zx:
-      set = solo_ ? &zx1_ : &zx_;
-      break;
-    case Ws::h:
-      set = solo_ ? &h1_ : &h_;
-      break;
-    case Ws::d:
-      set = solo_ ? &d1_ : &d_;
-      break;
-    case Ws::dz:
-      set = solo_ ? &dz1_ : &dz_;
-      break;
-  }
+  const std::vector<Buffer>* const sets[2][4] = {{&zx_, &h_, &d_, &dz_},
+                                                 {&zx1_, &h1_, &d1_, &dz1_}};
+  const std::vector<Buffer>* set = sets[solo_ ? 1 : 0][static_cast<int>(w)];
   T* base = const_cast<T*>((*set)[i].data());
   return {base + r0 + j0 * rows, o, nc, rows};
 }

@@ -113,7 +113,7 @@ class Network {
   };
   // Activation views of hidden layer l, member k: rows of the fused K*out_l workspaces, or in
   // one-member mode the out_l x cap ones.
-  enum class Ws { zx, h, d, dz };
+  enum class Ws { zx, h, d, dz };  // the order of the sets in act()
   View<T> act(Ws w, Index l, Index k, Index j0, Index nc) const noexcept;
 
   // Member k's layers on columns [j0, j0 + nc) of the forward input; keep: into the workspaces.
