@@ -215,35 +215,45 @@ T* Network<T>::ln_bias(Index l, Index k, bool grad) const noexcept {
 }
 
 template <class T>
-View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep, WorkSplit split) {
+void Network<T>::start_forward(View<const T> X, Index keep, int workers, WorkSplit split) {
   if (X.rows != in_[0])
     throw std::invalid_argument("nn: forward input has the wrong number of rows");
   if (X.cols > cap_) reserve(X.cols);
-  solo_ = solo_fwd_ = false;
   x_ = {x_copy_.data(), in_[0], X.cols, in_[0]};
+  x_in_ = X;
   fwd_cols_ = X.cols;
   split_ = split;
   const Index chunk = chunk_;
-  const Index n_chunks = (X.cols + chunk - 1) / chunk;
-  // Chunks [0, n_keep) keep their activations.
-  const Index n_keep = keep < 0 ? n_chunks : std::min(n_chunks, (keep + chunk - 1) / chunk);
-  kept_cols_ = std::min(X.cols, n_keep * chunk);
-  if (n_keep < n_chunks) ensure_scratch(fwd_scratch_, pool_size(pool), 2);
+  fwd_chunks_ = (X.cols + chunk - 1) / chunk;
+  // Chunks [0, fwd_keep_) keep their activations.
+  fwd_keep_ = keep < 0 ? fwd_chunks_ : std::min(fwd_chunks_, (keep + chunk - 1) / chunk);
+  kept_cols_ = std::min(X.cols, fwd_keep_ * chunk);
+  if (fwd_keep_ < fwd_chunks_) ensure_scratch(fwd_scratch_, workers, 2);
+}
+
+template <class T>
+void Network<T>::copy_input(Index j0, Index nc) noexcept {
+  for (Index j = j0; j < j0 + nc; ++j)
+    std::copy_n(x_in_.col(j), in_[0], x_copy_.data() + j * in_[0]);
+}
+
+template <class T>
+View<const T> Network<T>::forward(View<const T> X, ThreadPool* pool, Index keep, WorkSplit split) {
+  start_forward(X, keep, pool_size(pool), split);
+  solo_ = solo_fwd_ = false;
   // (member, column chunk) tasks, each worker taking its tasks (chunk_plan(): its share of the
   // members, or every nw-th chunk) member by member: the member's weights stay in that core's L2
   // cache over its chunks (all members' do not fit), and the backward, which uses the same split,
   // finds the activations where they were written. Layer 0 reads the caller's X; the task of
   // member 0 copies its chunk of X for backward.
-  x_in_ = X;
+  const Index chunk = chunk_, n_chunks = fwd_chunks_, n_keep = fwd_keep_;
   const std::vector<Index>& plan = chunk_plan(fwd_plan_, n_chunks, n_keep, pool_size(pool), split);
   parallel_for(pool, static_cast<Index>(plan.size()), [&](Index t, int worker) {
     const Index item = plan[static_cast<std::size_t>(t)];
     if (item < 0) return;
     const Index k = item / n_chunks, c = item % n_chunks;
     const Index j0 = c * chunk, nc = std::min(chunk, X.cols - j0);
-    if (k == 0)
-      for (Index j = j0; j < j0 + nc; ++j)
-        std::copy_n(X.col(j), in_[0], x_copy_.data() + j * in_[0]);
+    if (k == 0) copy_input(j0, nc);
     forward_member_chunk(worker, k, j0, nc, c < n_keep);
   });
   return output();
@@ -568,9 +578,7 @@ void Network<T>::param_task(const RowTask& t) noexcept {
 
 template <class T>
 void Network<T>::begin_members(View<const T> X, Index keep) {
-  if (X.rows != in_[0])
-    throw std::invalid_argument("nn: forward input has the wrong number of rows");
-  if (X.cols > cap_) reserve(X.cols);
+  start_forward(X, keep, 1, WorkSplit::members);
   if (solo_cap_ != cap_) {
     solo_cap_ = cap_;
     const bool ln = spec_.layer_norm;
@@ -587,15 +595,6 @@ void Network<T>::begin_members(View<const T> X, Index keep) {
       }
     }
   }
-  x_ = {x_copy_.data(), in_[0], X.cols, in_[0]};
-  x_in_ = X;
-  fwd_cols_ = X.cols;
-  split_ = WorkSplit::members;
-  const Index chunk = chunk_;
-  solo_chunks_ = (X.cols + chunk - 1) / chunk;
-  solo_keep_ = keep < 0 ? solo_chunks_ : std::min(solo_chunks_, (keep + chunk - 1) / chunk);
-  kept_cols_ = std::min(X.cols, solo_keep_ * chunk);
-  if (solo_keep_ < solo_chunks_) ensure_scratch(fwd_scratch_, 1, 2);
   if (spec_.layer_norm && L_ > 1) ensure_scratch(bwd_scratch_, 1, 1);
   if (wt_.empty()) size_wt(1);
   ++call_;  // the transposed weights are made afresh in this step
@@ -610,17 +609,15 @@ View<const T> Network<T>::forward_one(Index k) {
     throw std::logic_error(
         "nn: forward_one out of order (begin_members, then each member in turn)");
   // The columns without kept activations first: the kept ones are then the most recent writes
-  // when the backward reads them, last chunk first.
+  // when the backward reads them, last chunk first. Member 0 copies the input for the gradients.
   const Index chunk = chunk_;
   auto run = [&](Index c) {
     const Index j0 = c * chunk, nc = std::min(chunk, fwd_cols_ - j0);
-    if (k == 0)
-      for (Index j = j0; j < j0 + nc; ++j)
-        std::copy_n(x_in_.col(j), in_[0], x_copy_.data() + j * in_[0]);
-    forward_member_chunk(0, k, j0, nc, c < solo_keep_);
+    if (k == 0) copy_input(j0, nc);
+    forward_member_chunk(0, k, j0, nc, c < fwd_keep_);
   };
-  for (Index c = solo_keep_; c < solo_chunks_; ++c) run(c);
-  for (Index c = 0; c < solo_keep_; ++c) run(c);
+  for (Index c = fwd_keep_; c < fwd_chunks_; ++c) run(c);
+  for (Index c = 0; c < fwd_keep_; ++c) run(c);
   solo_fwd_k_ = k;
   const Index rows = K_ * out_.back();
   return {y_.data() + k * out_.back(), out_.back(), fwd_cols_, rows};

@@ -379,8 +379,7 @@ void OnsacAgent::critic_update() {
   // critics' own Q_i(s', a') or their target copies'. On one core with one shared minibatch, the
   // critics go one at a time (forward, targets, loss, backward: Critics::begin_members), so that
   // one critic's activations stay in the cache; the same bits as all critics together.
-  const bool one_by_one =
-      !pool_ && G_ == 1 && K_ > 1 && (target_ || target_mode_ == CriticTarget::self);
+  const bool one_by_one = !pool_ && G_ == 1 && (target_ || target_mode_ == CriticTarget::self);
   const float* q_next = nullptr;
   std::ptrdiff_t ld = 0;
   if (target_) {

@@ -79,9 +79,9 @@ void Critics::begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep) 
   ensemble_->begin_members(X, keep);
 }
 
-nn::ConstMatrixMap<float> Critics::forward_one(int k) {
+void Critics::forward_one(int k) {
   if (!ensemble_) throw std::logic_error("Critics::forward_one needs the fused layout");
-  return ensemble_->forward_one(k);
+  ensemble_->forward_one(k);
 }
 
 void Critics::backward_one(int k, const nn::ConstMatrixRef<float>& dY) {

@@ -116,6 +116,11 @@ class Network {
   enum class Ws { zx, h, d, dz };  // the order of the sets in act()
   View<T> act(Ws w, Index l, Index k, Index j0, Index nc) const noexcept;
 
+  // What forward() and begin_members() share: the input checks and copies, the chunk counts, the
+  // kept columns and the scratch for `workers`.
+  void start_forward(View<const T> X, Index keep, int workers, WorkSplit split);
+  // Columns [j0, j0 + nc) of the forward input into x_copy_ (for the parameter gradients).
+  void copy_input(Index j0, Index nc) noexcept;
   // Member k's layers on columns [j0, j0 + nc) of the forward input; keep: into the workspaces.
   void forward_member_chunk(int worker, Index k, Index j0, Index nc, bool keep) noexcept;
   // The transposed weights of member k (k = K: layer 0, all members) in worker w's own copy,
@@ -169,7 +174,7 @@ class Network {
   std::vector<std::vector<RowTask>> solo_rows_;
   bool solo_ = false;      // act() maps to the one-member workspaces
   bool solo_fwd_ = false;  // the last forward was begin_members (backward() would read stale data)
-  Index solo_next_ = 0, solo_fwd_k_ = -1, solo_chunks_ = 0, solo_keep_ = 0;
+  Index solo_next_ = 0, solo_fwd_k_ = -1;
   // LayerNorm parameter-gradient partial sums per column chunk, per hidden layer:
   // [chunk][beta sums (K*out) | gain sums (K*out)].
   std::vector<Buffer> ln_part_;
@@ -199,6 +204,7 @@ class Network {
   View<const T> x_{};     // the forward input as kept for backward (x_copy_)
   View<const T> x_in_{};  // the caller's forward input (valid during forward only)
   Index fwd_cols_ = 0;
+  Index fwd_chunks_ = 0, fwd_keep_ = 0;  // column chunks of the forward, and those kept
   WorkSplit split_ = WorkSplit::members;
   Index kept_cols_ = 0;
   View<const T> dy_{};

@@ -58,11 +58,11 @@ class Critics {
   void backward_input(const nn::ConstMatrixRef<float>& dY, nn::MatrixRef<float> dX);
 
   // The critic step member by member on one core (fused layout only; nn::Ensemble::begin_members):
-  // begin_members(X, keep), then for k = 0..K-1 forward_one(k) (critic k's 1 x N row of
-  // output()) and backward_one(k, dY) (reads row k of dY, overwrites critic k's gradients). The
-  // same bits as forward(X, keep) + backward(dY).
+  // begin_members(X, keep), then for k = 0..K-1 forward_one(k) (writes row k of output()) and
+  // backward_one(k, dY) (reads row k of dY, overwrites critic k's gradients). The same bits as
+  // forward(X, keep) + backward(dY).
   void begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep);
-  nn::ConstMatrixMap<float> forward_one(int k);
+  void forward_one(int k);
   void backward_one(int k, const nn::ConstMatrixRef<float>& dY);
 
   // Critic k as a stand-alone network of spec() (a copy; for tests and export).
