@@ -65,25 +65,44 @@ inline void columns_rstd(const T* const* z, Index n, T eps, T* mean, T* rstd) no
   }
 }
 
-// xhat = (z - mean) * rstd (may overwrite z); y = gain * xhat + bias, then tanh when kTanh.
-// pfw (may be null): a column to prefetch for writing along the way (the output column G ahead).
-template <class T, bool kTanh>
+// xhat = (z - mean) * rstd (may overwrite z; stored only when kXhat); y = gain * xhat + bias, then
+// tanh when kTanh. pfw (may be null): a column to prefetch for writing along the way (the output
+// column G ahead). Four vectors at a time, each vector's operations in the order of one: the tanh's
+// long dependency chains (a degree-13 polynomial and a division) then overlap, which the
+// out-of-order window does not achieve one vector at a time.
+template <class T, bool kTanh, bool kXhat>
 inline void normalise_column(const T* z, const T* gain, const T* bias, Index n, T mean, T r,
                              T* xhat, T* y, const T* pfw) noexcept {
   using S = Simd<T>;
   using V = typename S::V;
   constexpr Index W = S::W;
+  constexpr int U = 4;
   const V m = S::set1(mean), rv = S::set1(r);
-  // Full vectors use plain loads and stores (masked stores are slow on AMD); the tail is masked.
-  auto step = [&](Index i, auto mk, auto load, auto store) {
-    if (pfw) simd::prefetch_write(pfw + i);
-    const V x = S::mul(S::sub(load(z + i, mk), m), rv);
-    V out = S::fma(load(gain + i, mk), x, load(bias + i, mk));
-    if constexpr (kTanh) out = S::tanh(out);
-    store(xhat + i, x, mk);
-    store(y + i, out, mk);
-  };
   Index i = 0;
+  for (; i + U * W <= n; i += U * W) {
+    V x[U], out[U];
+    for (int u = 0; u < U; ++u) {
+      if (pfw) simd::prefetch_write(pfw + i + u * W);
+      x[u] = S::mul(S::sub(S::load(z + i + u * W), m), rv);
+      out[u] = S::fma(S::load(gain + i + u * W), x[u], S::load(bias + i + u * W));
+    }
+    if constexpr (kTanh) {
+      for (int u = 0; u < U; ++u) out[u] = S::tanh(out[u]);
+    }
+    for (int u = 0; u < U; ++u) {
+      if constexpr (kXhat) S::store(xhat + i + u * W, x[u]);
+      S::store(y + i + u * W, out[u]);
+    }
+  }
+  // Full vectors use plain loads and stores (masked stores are slow on AMD); the tail is masked.
+  auto step = [&](Index i1, auto mk, auto load, auto store) {
+    if (pfw) simd::prefetch_write(pfw + i1);
+    const V x = S::mul(S::sub(load(z + i1, mk), m), rv);
+    V out = S::fma(load(gain + i1, mk), x, load(bias + i1, mk));
+    if constexpr (kTanh) out = S::tanh(out);
+    if constexpr (kXhat) store(xhat + i1, x, mk);
+    store(y + i1, out, mk);
+  };
   for (; i + W <= n; i += W)
     step(
         i, 0, [](const T* p, int) { return S::load(p); }, [](T* p, V v, int) { S::store(p, v); });
@@ -94,7 +113,7 @@ inline void normalise_column(const T* z, const T* gain, const T* bias, Index n, 
 }
 
 // Columns [0, cols) of Z: statistics four columns at a time, then the normalisation per column.
-template <class T, bool kTanh>
+template <class T, bool kTanh, bool kXhat = true>
 inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps, View<T> xhat,
                             T* rstd, View<T> Y) noexcept {
   constexpr int G = 4;
@@ -110,8 +129,8 @@ inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps
     const bool pf = j + 2 * G <= Z.cols;
     for (int g = 0; g < G; ++g) {
       rstd[j + g] = r[g];
-      normalise_column<T, kTanh>(z[g], gain, bias, Z.rows, mean[g], r[g], xhat.col(j + g),
-                                 Y.col(j + g), pf ? Y.col(j + G + g) : nullptr);
+      normalise_column<T, kTanh, kXhat>(z[g], gain, bias, Z.rows, mean[g], r[g], xhat.col(j + g),
+                                        Y.col(j + g), pf ? Y.col(j + G + g) : nullptr);
     }
   }
   for (; j < Z.cols; ++j) {
@@ -119,7 +138,8 @@ inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps
     T mean, r;
     columns_rstd<T, 1>(&z, Z.rows, eps, &mean, &r);
     rstd[j] = r;
-    normalise_column<T, kTanh>(z, gain, bias, Z.rows, mean, r, xhat.col(j), Y.col(j), nullptr);
+    normalise_column<T, kTanh, kXhat>(z, gain, bias, Z.rows, mean, r, xhat.col(j), Y.col(j),
+                                      nullptr);
   }
 }
 
@@ -233,7 +253,7 @@ inline void backward_columns(View<T> D, View<const T> H, View<const T> xhat, con
 
 template <class T, bool kTanh>
 inline T forward_column(const T* z, const T* gain, const T* bias, Index n, T eps, T* xhat,
-                        T* y) noexcept {
+                        T* y) noexcept {  // (xhat is always stored here)
   const auto zc = ConstVectorMap<T>(z, n).array();
   const T mean = zc.sum() / T(n);
   const T var = (zc - mean).square().sum() / T(n);
@@ -246,7 +266,7 @@ inline T forward_column(const T* z, const T* gain, const T* bias, Index n, T eps
   return r;
 }
 
-template <class T, bool kTanh>
+template <class T, bool kTanh, bool kXhat = true>
 inline void forward_columns(View<const T> Z, const T* gain, const T* bias, T eps, View<T> xhat,
                             T* rstd, View<T> Y) noexcept {
   for (Index j = 0; j < Z.cols; ++j)
@@ -302,9 +322,12 @@ void layer_norm_backward_params(View<const T> dY, View<const T> xhat, T* dgain, 
 }
 
 template <class T>
-void layer_norm_tanh_forward(View<T> Zx, const T* gain, const T* bias, T eps, T* rstd,
-                             View<T> H) noexcept {
-  forward_columns<T, true>(Zx, gain, bias, eps, Zx, rstd, H);
+void layer_norm_tanh_forward(View<T> Zx, const T* gain, const T* bias, T eps, T* rstd, View<T> H,
+                             bool keep_xhat) noexcept {
+  if (keep_xhat)
+    forward_columns<T, true, true>(Zx, gain, bias, eps, Zx, rstd, H);
+  else
+    forward_columns<T, true, false>(Zx, gain, bias, eps, Zx, rstd, H);
 }
 
 template <class T>
@@ -323,7 +346,8 @@ void layer_norm_tanh_backward(View<T> D, View<const T> H, View<const T> xhat, co
                                              View<T>) noexcept;                                   \
   template void layer_norm_backward_params<T>(View<const T>, View<const T>, T*, T*,               \
                                               GradMode) noexcept;                                 \
-  template void layer_norm_tanh_forward<T>(View<T>, const T*, const T*, T, T*, View<T>) noexcept; \
+  template void layer_norm_tanh_forward<T>(View<T>, const T*, const T*, T, T*, View<T>,          \
+                                           bool) noexcept;                                        \
   template void layer_norm_tanh_backward<T>(View<T>, View<const T>, View<const T>, const T*,      \
                                             const T*, View<T>, T*, T*) noexcept;
 ONSAC_NN_INSTANTIATE(float)

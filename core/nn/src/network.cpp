@@ -293,7 +293,7 @@ void Network<T>::forward_member_chunk(int worker, Index k, Index j0, Index nc, b
     const auto i = static_cast<std::size_t>(l);
     if (ln) {
       layer_norm_tanh_forward<T>(z_of(l, k), ln_gain(l, k), ln_bias(l, k), eps,
-                                 rstd_[i].data() + k * cap_ + j0, h_of(l, k));
+                                 rstd_[i].data() + k * cap_ + j0, h_of(l, k), keep);
     } else {
       const View<T> h = h_of(l, k);
       tanh_forward<T>(h, h);

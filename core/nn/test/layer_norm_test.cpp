@@ -157,4 +157,27 @@ TEST(LayerNorm, FusedTanhBlockMatchesPiecesAndFiniteDifferences) {
   EXPECT_EQ(dg, eg);
 }
 
+// keep_xhat = false (the bootstrap columns of the critic step, which no backward reads): the same
+// H and rstd bit for bit; with keep_xhat Zx holds xhat. 256 rows: the four-vector loop only; 72:
+// one four-vector block, a single vector and a masked tail.
+TEST(LayerNorm, FusedTanhForwardWithoutXhatGivesTheSameOutput) {
+  onsac::Rng rng(11);
+  for (const Index n : {Index(256), Index(72)}) {
+    const Index B = 9;
+    Matrix<float> Z = t::random_matrix<double>(n, B, rng, 1.7).cast<float>();
+    Matrix<float> g = t::random_matrix<double>(n, 1, rng).cast<float>();
+    Matrix<float> b = t::random_matrix<double>(n, 1, rng).cast<float>();
+    Matrix<float> Z1 = Z, Z2 = Z, H1(n, B), H2(n, B), r1(B, 1), r2(B, 1), xhat(n, B), r3(B, 1),
+                  Y(n, B);
+    nn::layer_norm_tanh_forward<float>(v(Z1), g.data(), b.data(), 1e-5f, r1.data(), v(H1));
+    nn::layer_norm_tanh_forward<float>(v(Z2), g.data(), b.data(), 1e-5f, r2.data(), v(H2), false);
+    EXPECT_EQ(H1, H2) << n;
+    EXPECT_EQ(r1, r2) << n;
+    nn::layer_norm_forward<float>(v(Z), g.data(), b.data(), 1e-5f, v(xhat), r3.data(), v(Y));
+    EXPECT_EQ(Z1, xhat) << n;
+    EXPECT_EQ(r1, r3) << n;
+    EXPECT_LT((H1 - Y.array().tanh().matrix()).cwiseAbs().maxCoeff(), 1e-6f) << n;
+  }
+}
+
 }  // namespace

@@ -27,9 +27,12 @@ void layer_norm_backward_params(View<const T> dY, View<const T> xhat, T* dgain, 
                                 GradMode mode) noexcept;
 
 // Fused hidden block: Zx holds z on entry and xhat on exit; H = tanh(gain * xhat + bias).
+// keep_xhat = false, for columns that no backward will read: Zx's contents on exit are
+// unspecified (the vectorised path leaves z, skipping one store per element); H and rstd are the
+// same bit for bit.
 template <class T>
-void layer_norm_tanh_forward(View<T> Zx, const T* gain, const T* bias, T eps, T* rstd,
-                             View<T> H) noexcept;
+void layer_norm_tanh_forward(View<T> Zx, const T* gain, const T* bias, T eps, T* rstd, View<T> H,
+                             bool keep_xhat = true) noexcept;
 
 // Fused backward: D holds dL/dH on entry and dL/dy (y = the LayerNorm output, before tanh) on
 // exit (kept for layer_norm_backward_params); writes dZ. With dbias != null also the LayerNorm
