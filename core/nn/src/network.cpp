@@ -174,15 +174,24 @@ void Network<T>::set_chunk_cols(Index c) {
 }
 
 template <class T>
-View<T> Network<T>::act(Ws w, Index l, Index k, Index j0, Index nc) const noexcept {
+View<T> Network<T>::act(Ws w, Index l, Index k, Index j0, Index nc, int share) const noexcept {
   const auto i = static_cast<std::size_t>(l);
   const Index o = out_[i];
-  // One-member mode: every member's activations go through the same out_l x cap buffers.
-  const Index rows = solo_ ? o : K_ * o;
-  const Index r0 = solo_ ? 0 : k * o;
-  const std::vector<Buffer>* const sets[2][4] = {{&zx_, &h_, &d_, &dz_},
-                                                 {&zx1_, &h1_, &d1_, &dz1_}};
-  const std::vector<Buffer>* set = sets[solo_ ? 1 : 0][static_cast<int>(w)];
+  // One-member mode: every member's activations go through the same out_l x cap buffers (one
+  // set per share), except a member split between shares, whose parts must all stay until
+  // end_members: it keeps the K-member workspaces of the normal mode.
+  const bool one = solo_ && !split_member_[static_cast<std::size_t>(k)];
+  const Index rows = one ? o : K_ * o;
+  const Index r0 = one ? 0 : k * o;
+  const std::vector<Buffer>* set;
+  if (one) {
+    const auto s = static_cast<std::size_t>(share);
+    const std::vector<std::vector<Buffer>>* const sets[4] = {&zx1_, &h1_, &d1_, &dz1_};
+    set = &(*sets[static_cast<int>(w)])[s];
+  } else {
+    const std::vector<Buffer>* const sets[4] = {&zx_, &h_, &d_, &dz_};
+    set = sets[static_cast<int>(w)];
+  }
   T* base = const_cast<T*>((*set)[i].data());
   return {base + r0 + j0 * rows, o, nc, rows};
 }
@@ -280,12 +289,12 @@ void Network<T>::forward_member_chunk(int worker, Index k, Index j0, Index nc, b
   T* scratch = keep ? nullptr : fwd_scratch_.per_worker[static_cast<std::size_t>(worker)].data();
   const Index half = keep ? 0 : static_cast<Index>(fwd_scratch_.per_worker[0].size()) / 2;
   auto z_of = [&](Index l, Index k) -> View<T> {
-    if (keep) return act(ln ? Ws::zx : Ws::h, l, k, j0, nc);
+    if (keep) return act(ln ? Ws::zx : Ws::h, l, k, j0, nc, worker);
     const Index o = out_[static_cast<std::size_t>(l)];
     return {scratch + (ln ? 0 : (l % 2) * half), o, nc, o};
   };
   auto h_of = [&](Index l, Index k) -> View<T> {
-    if (keep) return act(Ws::h, l, k, j0, nc);
+    if (keep) return act(Ws::h, l, k, j0, nc, worker);
     const Index o = out_[static_cast<std::size_t>(l)];
     return {scratch + (ln ? half : (l % 2) * half), o, nc, o};
   };
@@ -363,7 +372,7 @@ void Network<T>::backward(View<const T> dY, GradMode mode, const View<T>* dX, Th
       if (item < 0) return;
       const Index k = item / n_chunks, c = item % n_chunks;
       const Index j0 = c * chunk;
-      backward_member_chunk(worker, k, j0, std::min(chunk, B - j0));
+      backward_member_chunk(worker, k, j0, std::min(chunk, B - j0), dy_);
     });
   }
   if (want_dx_) {
@@ -461,28 +470,29 @@ const T* Network<T>::wt(int w, Index l, Index k) noexcept {
 }
 
 template <class T>
-void Network<T>::backward_member_chunk(int worker, Index k, Index j0, Index nc) noexcept {
+void Network<T>::backward_member_chunk(int worker, Index k, Index j0, Index nc,
+                                       View<const T> dy) noexcept {
   const bool ln = spec_.layer_norm;
   for (Index l = L_ - 1; l >= 1; --l) {
     const auto i = static_cast<std::size_t>(l);
     {
       View<const T> dz;
       if (l + 1 == L_) {
-        dz = {dy_.data + k * out_[i] + j0 * dy_.ld, out_[i], nc, dy_.ld};
+        dz = {dy.data + k * out_[i] + j0 * dy.ld, out_[i], nc, dy.ld};
       } else {
-        dz = act(ln ? Ws::dz : Ws::d, l, k, j0, nc);
+        dz = act(ln ? Ws::dz : Ws::d, l, k, j0, nc, worker);
       }
       // dL/dh of layer l - 1: with LayerNorm a temporary that stays in this core's cache (the
       // LayerNorm backward turns it into dz at once), otherwise the kept dz.
       const Index o = out_[i - 1];
       const View<T> dh =
           ln ? View<T>{bwd_scratch_.per_worker[static_cast<std::size_t>(worker)].data(), o, nc, o}
-             : act(Ws::d, l - 1, k, j0, nc);
+             : act(Ws::d, l - 1, k, j0, nc, worker);
       gemm::nn(in_[i], nc, out_[i], wt(worker, l, k), in_[i], dz.data, dz.ld, dh.data, dh.ld,
                gemm::Init::zero);
-      const View<const T> h = act(Ws::h, l - 1, k, j0, nc);
+      const View<const T> h = act(Ws::h, l - 1, k, j0, nc, worker);
       if (ln) {
-        const View<T> xh = act(Ws::zx, l - 1, k, j0, nc);
+        const View<T> xh = act(Ws::zx, l - 1, k, j0, nc, worker);
         // With parameter gradients, also this chunk's share of the LayerNorm gain/bias gradients
         // (in the same pass over dY and xhat).
         T* part = nullptr;
@@ -490,7 +500,7 @@ void Network<T>::backward_member_chunk(int worker, Index k, Index j0, Index nc) 
         if (mode_ != GradMode::skip)
           part = ln_part_[i - 1].data() + (j0 / chunk_) * 2 * rows + k * out_[i - 1];
         layer_norm_tanh_backward<T>(dh, h, xh, rstd_[i - 1].data() + k * cap_ + j0,
-                                    ln_gain(l - 1, k), act(Ws::dz, l - 1, k, j0, nc), part,
+                                    ln_gain(l - 1, k), act(Ws::dz, l - 1, k, j0, nc, worker), part,
                                     part ? part + rows : nullptr);
       } else {
         tanh_backward<T>(h, dh, dh);
@@ -519,9 +529,10 @@ void Network<T>::input_grad_chunk(int worker, Index j0, Index nc) noexcept {
 }
 
 template <class T>
-void Network<T>::param_task(const RowTask& t) noexcept {
+void Network<T>::param_cols(const RowTask& t, View<const T> dy, int share, Index j0, Index j1,
+                            GradMode mode) noexcept {
   const bool ln = spec_.layer_norm;
-  const Index B = dy_.cols;
+  const Index nc = j1 - j0;
   const Index rb = t.r1 - t.r0;
   const auto i = static_cast<std::size_t>(t.l);
   const bool last = t.l + 1 == L_;
@@ -531,116 +542,241 @@ void Network<T>::param_task(const RowTask& t) noexcept {
   if (t.l == 0) {
     const Index rows = K_ * out_[0];
     if (last) {
-      dz = {dy_.data + t.r0, rb, B, dy_.ld};
-    } else if (solo_) {
+      dz = {dy.data + t.r0 + j0 * dy.ld, rb, nc, dy.ld};
+    } else if (solo_ && !split_member_[static_cast<std::size_t>(t.r0 / out_[0])]) {
       // One-member mode: the block lies in one member's rows (solo_rows_), whose deltas are in
-      // the one-member buffer.
+      // the share's one-member buffer.
       const Index o = out_[0];
-      dz = {(ln ? dz1_[0] : d1_[0]).data() + t.r0 % o, rb, B, o};
+      const auto s = static_cast<std::size_t>(share);
+      dz = {(ln ? dz1_[s][0] : d1_[s][0]).data() + t.r0 % o + j0 * o, rb, nc, o};
     } else {
-      dz = {(ln ? dz_[0] : d_[0]).data() + t.r0, rb, B, rows};
+      dz = {(ln ? dz_[0] : d_[0]).data() + t.r0 + j0 * rows, rb, nc, rows};
     }
-    x = {x_.data, in_[0], B, x_.ld};
+    x = {x_.data + j0 * x_.ld, in_[0], nc, x_.ld};
     dw = {grads_ + slot(0, 0).W + t.r0, rb, in_[0], rows};
     db = grads_ + slot(0, 0).b + t.r0;
   } else {
     if (last) {
-      dz = {dy_.data + t.k * out_[i] + t.r0, rb, B, dy_.ld};
+      dz = {dy.data + t.k * out_[i] + t.r0 + j0 * dy.ld, rb, nc, dy.ld};
     } else {
-      const View<T> a = act(ln ? Ws::dz : Ws::d, t.l, t.k, 0, B);
-      dz = {a.data + t.r0, rb, B, a.ld};
+      const View<T> a = act(ln ? Ws::dz : Ws::d, t.l, t.k, j0, nc, share);
+      dz = {a.data + t.r0, rb, nc, a.ld};
     }
-    x = act(Ws::h, t.l - 1, t.k, 0, B);
+    x = act(Ws::h, t.l - 1, t.k, j0, nc, share);
     const Slot& s = slot(t.l, t.k);
     dw = {grads_ + s.W + t.r0, rb, in_[i], s.ldW};
     db = grads_ + s.b + t.r0;
   }
-  dense_backward_params<T>(dz, x, dw, db, mode_);
-  if (ln && !last) {
-    // LayerNorm gain/bias gradients: the per-chunk partial sums of backward_member_chunk, added in
-    // chunk order. Rows: member k's block (layer >= 1) or the fused rows (layer 0).
-    const Index rows = K_ * out_[i];
-    const Index r0 = (t.k < 0 ? 0 : t.k * out_[i]) + t.r0;
-    VectorMap<T> dbeta(grads_ + (t.k < 0 ? slot(0, 0).beta : slot(t.l, t.k).beta) + t.r0, rb);
-    VectorMap<T> dgain(grads_ + (t.k < 0 ? slot(0, 0).gain : slot(t.l, t.k).gain) + t.r0, rb);
-    if (mode_ == GradMode::overwrite) {
-      dbeta.setZero();
-      dgain.setZero();
-    }
-    const Index n_chunks = (B + chunk_ - 1) / chunk_;
-    const T* part = ln_part_[i].data();
-    for (Index c = 0; c < n_chunks; ++c) {
-      dbeta += ConstVectorMap<T>(part + c * 2 * rows + r0, rb);
-      dgain += ConstVectorMap<T>(part + c * 2 * rows + rows + r0, rb);
-    }
+  dense_backward_params<T>(dz, x, dw, db, mode);
+}
+
+template <class T>
+void Network<T>::ln_param_sums(const RowTask& t, Index n_chunks, GradMode mode) noexcept {
+  if (!spec_.layer_norm || t.l + 1 == L_ || mode == GradMode::skip) return;
+  // LayerNorm gain/bias gradients: the per-chunk partial sums of backward_member_chunk, added in
+  // chunk order. Rows: member k's block (layer >= 1) or the fused rows (layer 0).
+  const auto i = static_cast<std::size_t>(t.l);
+  const Index rb = t.r1 - t.r0;
+  const Index rows = K_ * out_[i];
+  const Index r0 = (t.k < 0 ? 0 : t.k * out_[i]) + t.r0;
+  VectorMap<T> dbeta(grads_ + (t.k < 0 ? slot(0, 0).beta : slot(t.l, t.k).beta) + t.r0, rb);
+  VectorMap<T> dgain(grads_ + (t.k < 0 ? slot(0, 0).gain : slot(t.l, t.k).gain) + t.r0, rb);
+  if (mode == GradMode::overwrite) {
+    dbeta.setZero();
+    dgain.setZero();
+  }
+  const T* part = ln_part_[i].data();
+  for (Index c = 0; c < n_chunks; ++c) {
+    dbeta += ConstVectorMap<T>(part + c * 2 * rows + r0, rb);
+    dgain += ConstVectorMap<T>(part + c * 2 * rows + rows + r0, rb);
   }
 }
 
 template <class T>
-void Network<T>::begin_members(View<const T> X, Index keep) {
-  start_forward(X, keep, 1, WorkSplit::members);
-  if (solo_cap_ != cap_) {
+void Network<T>::param_task(const RowTask& t) noexcept {
+  const Index B = dy_.cols;
+  param_cols(t, dy_, 0, 0, B, mode_);
+  ln_param_sums(t, (B + chunk_ - 1) / chunk_, mode_);
+}
+
+template <class T>
+int Network<T>::chunk_share(Index k, Index c) const noexcept {
+  return shares_ <= 1 ? 0 : contiguous_owner(k * fwd_keep_ + c, K_ * fwd_keep_, shares_);
+}
+
+template <class T>
+void Network<T>::solo_param_task(const RowTask& t, View<const T> dy) noexcept {
+  const Index k = t.k < 0 ? t.r0 / out_[0] : t.k;
+  // A whole member's activations are in its share's one-member buffers, a split member's in the
+  // K-member ones (act()).
+  param_cols(t, dy, chunk_share(k, 0), 0, dy.cols, GradMode::overwrite);
+  ln_param_sums(t, (dy.cols + chunk_ - 1) / chunk_, GradMode::overwrite);
+}
+
+template <class T>
+bool Network<T>::members_shareable(Index cols, Index keep, int shares) const noexcept {
+  return shares == 1 || (shares > 1 && keep > 0 && keep % chunk_ == 0 && cols == 2 * keep);
+}
+
+template <class T>
+void Network<T>::begin_members(View<const T> X, Index keep, int shares) {
+  if (shares < 1) throw std::invalid_argument("nn: begin_members needs at least one share");
+  if (!members_shareable(X.cols, keep, shares))
+    throw std::invalid_argument(
+        "nn: begin_members with several shares needs whole kept chunks and X = [keep | keep] "
+        "columns (members_shareable)");
+  start_forward(X, keep, shares, WorkSplit::members);
+  const bool ln = spec_.layer_norm;
+  if (solo_cap_ != cap_ || solo_sets_ < shares) {
     solo_cap_ = cap_;
-    const bool ln = spec_.layer_norm;
-    for (auto* set : {&zx1_, &h1_, &d1_, &dz1_}) set->resize(static_cast<std::size_t>(L_));
-    for (Index l = 0; l + 1 < L_; ++l) {
-      const auto i = static_cast<std::size_t>(l);
-      const auto n = static_cast<std::size_t>(out_[i] * cap_);
-      h1_[i].assign(n, T(0));
-      if (ln) {
-        zx1_[i].assign(n, T(0));
-        dz1_[i].assign(n, T(0));
-      } else {
-        d1_[i].assign(n, T(0));
+    solo_sets_ = std::max(solo_sets_, shares);
+    for (auto* sets : {&zx1_, &h1_, &d1_, &dz1_}) {
+      sets->resize(static_cast<std::size_t>(solo_sets_));
+      for (auto& set : *sets) set.assign(static_cast<std::size_t>(L_), Buffer());
+    }
+    for (int s = 0; s < solo_sets_; ++s) {
+      const auto si = static_cast<std::size_t>(s);
+      for (Index l = 0; l + 1 < L_; ++l) {
+        const auto i = static_cast<std::size_t>(l);
+        const auto n = static_cast<std::size_t>(out_[i] * cap_);
+        h1_[si][i].assign(n, T(0));
+        if (ln) {
+          zx1_[si][i].assign(n, T(0));
+          dz1_[si][i].assign(n, T(0));
+        } else {
+          d1_[si][i].assign(n, T(0));
+        }
       }
     }
   }
-  if (spec_.layer_norm && L_ > 1) ensure_scratch(bwd_scratch_, 1, 1);
-  if (wt_.empty()) size_wt(1);
+  if (ln && L_ > 1) ensure_scratch(bwd_scratch_, shares, 1);
+  if (static_cast<Index>(wt_.size()) < shares) size_wt(shares);
+  keep_req_ = keep < 0 ? X.cols : std::min(keep, X.cols);
+  // The plan: share s takes the (member, kept chunk) pairs [ceil(s N / n), ceil((s + 1) N / n))
+  // of the N = K * kept chunks in member-major order (as forward's WorkSplit::members).
+  if (plan_keep_ != fwd_keep_ || plan_chunk_ != chunk_ || shares_ != shares ||
+      static_cast<Index>(parts_.size()) < shares) {
+    plan_keep_ = fwd_keep_;
+    plan_chunk_ = chunk_;
+    shares_ = shares;
+    parts_.assign(static_cast<std::size_t>(shares), {});
+    split_rows_.clear();
+    split_member_.assign(static_cast<std::size_t>(K_), 0);
+    for (Index k = 0; k < K_; ++k) {
+      bool split = false;
+      for (Index c = 0; c < fwd_keep_;) {
+        const int s = chunk_share(k, c);
+        Index e = c + 1;
+        while (e < fwd_keep_ && chunk_share(k, e) == s) ++e;
+        split = split || c > 0 || e < fwd_keep_;
+        parts_[static_cast<std::size_t>(s)].push_back(
+            {k, c, e, c * chunk_, std::min(keep_req_, e * chunk_), c == 0 && e == fwd_keep_});
+        c = e;
+      }
+      if (split) {
+        split_member_[static_cast<std::size_t>(k)] = 1;
+        const auto& rows = solo_rows_[static_cast<std::size_t>(k)];
+        split_rows_.insert(split_rows_.end(), rows.begin(), rows.end());
+      }
+    }
+    solo_cursor_.assign(static_cast<std::size_t>(shares), 0);
+    solo_forwarded_.assign(static_cast<std::size_t>(shares), 0);
+  }
+  for (auto& parts : parts_)  // the kept columns asked for (the chunks are the same)
+    for (MemberPart& p : parts) p.j1 = std::min(keep_req_, p.c1 * chunk_);
+  std::fill(solo_cursor_.begin(), solo_cursor_.end(), 0);
+  std::fill(solo_forwarded_.begin(), solo_forwarded_.end(), 0);
+  // The input for the parameter gradients, before any share runs (a share's layer-0 weight
+  // gradients read every column).
+  copy_input(0, kept_cols_);
+  mode_ = GradMode::overwrite;
+  want_dx_ = false;
   ++call_;  // the transposed weights are made afresh in this step
   solo_ = solo_fwd_ = true;
-  solo_next_ = 0;
-  solo_fwd_k_ = -1;
+}
+
+template <class T>
+void Network<T>::forward_part(int share, const MemberPart& p) {
+  const auto s = static_cast<std::size_t>(share);
+  if (!solo_ || share < 0 || share >= shares_ || solo_forwarded_[s] ||
+      solo_cursor_[s] >= static_cast<Index>(parts_[s].size()))
+    throw std::logic_error(
+        "nn: forward_part out of order (begin_members, then each part of the share in turn)");
+  const MemberPart& q = parts_[s][static_cast<std::size_t>(solo_cursor_[s])];
+  if (p.k != q.k || p.c0 != q.c0 || p.c1 != q.c1)
+    throw std::logic_error("nn: forward_part: not the share's next part (member_parts order)");
+  // The columns without kept activations first: the kept ones are then the most recent writes
+  // when the backward reads them, last chunk first. One share: every bootstrap chunk; several:
+  // those that pair with the part's kept chunks (keep + j, members_shareable).
+  const Index chunk = chunk_;
+  auto run = [&](Index c) {
+    const Index j0 = c * chunk, nc = std::min(chunk, fwd_cols_ - j0);
+    forward_member_chunk(share, q.k, j0, nc, c < fwd_keep_);
+  };
+  if (shares_ == 1) {
+    for (Index c = fwd_keep_; c < fwd_chunks_; ++c) run(c);
+  } else {
+    for (Index c = fwd_keep_ + q.c0; c < fwd_keep_ + q.c1; ++c) run(c);
+  }
+  for (Index c = q.c0; c < q.c1; ++c) run(c);
+  solo_forwarded_[s] = 1;
+}
+
+template <class T>
+void Network<T>::backward_part(int share, const MemberPart& p, View<const T> dY) {
+  const auto s = static_cast<std::size_t>(share);
+  if (!solo_ || share < 0 || share >= shares_ || !solo_forwarded_[s])
+    throw std::logic_error("nn: backward_part out of order (forward_part first)");
+  const MemberPart& q = parts_[s][static_cast<std::size_t>(solo_cursor_[s])];
+  if (p.k != q.k || p.c0 != q.c0 || p.c1 != q.c1)
+    throw std::logic_error("nn: backward_part: not the part forward_part ran");
+  if (dY.rows != K_ * out_.back() || dY.cols > kept_cols_ || dY.cols < 1 ||
+      (shares_ > 1 && dY.cols != kept_cols_))
+    throw std::invalid_argument("nn: backward gradient does not match the last forward");
+  const Index chunk = chunk_;
+  const Index c1 = std::min(q.c1, (dY.cols + chunk - 1) / chunk);
+  if (L_ > 1)
+    for (Index c = c1 - 1; c >= q.c0; --c) {
+      const Index j0 = c * chunk;
+      backward_member_chunk(share, q.k, j0, std::min(chunk, dY.cols - j0), dY);
+    }
+  if (q.whole)
+    for (const RowTask& t : solo_rows_[static_cast<std::size_t>(q.k)]) solo_param_task(t, dY);
+  solo_forwarded_[s] = 0;
+  ++solo_cursor_[s];
+}
+
+template <class T>
+void Network<T>::end_members(View<const T> dY, ThreadPool* pool) {
+  if (!solo_) throw std::logic_error("nn: end_members without begin_members");
+  for (int s = 0; s < shares_; ++s)
+    if (solo_cursor_[static_cast<std::size_t>(s)] !=
+        static_cast<Index>(parts_[static_cast<std::size_t>(s)].size()))
+      throw std::logic_error("nn: end_members before every part's backward_part");
+  if (dY.rows != K_ * out_.back() || dY.cols > kept_cols_ || dY.cols < 1)
+    throw std::invalid_argument("nn: backward gradient does not match the last forward");
+  parallel_for(pool, static_cast<Index>(split_rows_.size()), [&](Index t, int) {
+    solo_param_task(split_rows_[static_cast<std::size_t>(t)], dY);
+  });
+  solo_ = false;
 }
 
 template <class T>
 View<const T> Network<T>::forward_one(Index k) {
-  if (!solo_ || k != solo_next_)
+  if (!solo_ || shares_ != 1 || solo_cursor_[0] != k)
     throw std::logic_error(
         "nn: forward_one out of order (begin_members, then each member in turn)");
-  // The columns without kept activations first: the kept ones are then the most recent writes
-  // when the backward reads them, last chunk first. Member 0 copies the input for the gradients.
-  const Index chunk = chunk_;
-  auto run = [&](Index c) {
-    const Index j0 = c * chunk, nc = std::min(chunk, fwd_cols_ - j0);
-    if (k == 0) copy_input(j0, nc);
-    forward_member_chunk(0, k, j0, nc, c < fwd_keep_);
-  };
-  for (Index c = fwd_keep_; c < fwd_chunks_; ++c) run(c);
-  for (Index c = 0; c < fwd_keep_; ++c) run(c);
-  solo_fwd_k_ = k;
+  forward_part(0, parts_[0][static_cast<std::size_t>(k)]);
   const Index rows = K_ * out_.back();
   return {y_.data() + k * out_.back(), out_.back(), fwd_cols_, rows};
 }
 
 template <class T>
 void Network<T>::backward_one(Index k, View<const T> dY) {
-  if (!solo_ || k != solo_next_ || solo_fwd_k_ != k)
+  if (!solo_ || shares_ != 1 || solo_cursor_[0] != k || !solo_forwarded_[0])
     throw std::logic_error("nn: backward_one out of order (forward_one(k) first)");
-  if (dY.rows != K_ * out_.back() || dY.cols > kept_cols_ || dY.cols < 1)
-    throw std::invalid_argument("nn: backward gradient does not match the last forward");
-  dy_ = dY;
-  mode_ = GradMode::overwrite;
-  want_dx_ = false;
-  const Index B = dY.cols, chunk = chunk_;
-  const Index n_chunks = (B + chunk - 1) / chunk;
-  if (L_ > 1)
-    for (Index c = n_chunks - 1; c >= 0; --c) {
-      const Index j0 = c * chunk;
-      backward_member_chunk(0, k, j0, std::min(chunk, B - j0));
-    }
-  for (const RowTask& t : solo_rows_[static_cast<std::size_t>(k)]) param_task(t);
-  if (++solo_next_ == K_) solo_ = false;
+  backward_part(0, parts_[0][static_cast<std::size_t>(k)], dY);
+  if (k + 1 == K_) end_members(dY, nullptr);
 }
 
 template <class T>

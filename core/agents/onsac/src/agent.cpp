@@ -376,10 +376,14 @@ void OnsacAgent::critic_update() {
   }
 
   // Q_i on [s, a | s', a'] (only the (s, a) half is backpropagated); the bootstrap values are the
-  // critics' own Q_i(s', a') or their target copies'. On one core with one shared minibatch, the
-  // critics go one at a time (forward, targets, loss, backward: Critics::begin_members), so that
-  // one critic's activations stay in the cache; the same bits as all critics together.
-  const bool one_by_one = !pool_ && G_ == 1 && (target_ || target_mode_ == CriticTarget::self);
+  // critics' own Q_i(s', a') or their target copies'. With one shared minibatch and targets that
+  // need only critic i's own values (self, or target networks), the critics go one at a time on
+  // each thread (forward, targets, dL/dQ, backward: Critics::begin_members), so that one critic's
+  // activations stay in that core's cache; each thread takes a contiguous share of the (critic,
+  // column chunk) pairs (two threads: 2.5 critics each). The same bits as all critics together.
+  const int shares = nn::pool_size(pool_.get());
+  const bool one_by_one = G_ == 1 && (target_ || target_mode_ == CriticTarget::self) &&
+                          critics_->members_shareable(cs_.input.cols(), B, shares);
   const float* q_next = nullptr;
   std::ptrdiff_t ld = 0;
   if (target_) {
@@ -393,38 +397,36 @@ void OnsacAgent::critic_update() {
     q_next = T.data();
     ld = T.outerStride();
   }
-  const auto targets = [&](int first, int last) {
+  const auto targets = [&](int first, int last, int j0 = 0, int j1 = -1) {
     td_targets(q_next, ld, K_, B_, reward_.data(), mask_.data(), cs_.next_log_prob.data(),
-               G_ == 1 ? 0 : B, alpha, cfg_.gamma, target_mode_, cs_.target.data(), first, last);
+               G_ == 1 ? 0 : B, alpha, cfg_.gamma, target_mode_, cs_.target.data(), first, last, j0,
+               j1);
   };
-  // Loss of critic k and its gradient w.r.t. Q_k(s_j, a_j).
+  // dL_k/dQ_k(s_j, a_j) = 2 (Q_kj - y_kj) / B on columns [j0, j1).
   const float scale = 2.0f / static_cast<float>(B_);
-  double q_sum = 0;
-  const auto loss = [&](int k, const nn::ConstMatrixMap<float>& Q) {
-    double l = 0;
-    for (nn::Index j = 0; j < B; ++j) {
-      const float d = Q(k, j) - cs_.target(k, j);
-      l += static_cast<double>(d) * d;
-      dY_(k, j) = scale * d;
-      q_sum += Q(k, j);
-    }
-    cs_.loss[static_cast<std::size_t>(k)] = l / B_;
-    if (!std::isfinite(l)) numerical("critic " + std::to_string(k) + " loss", l);
+  const auto loss_grad = [&](int k, const nn::ConstMatrixMap<float>& Q, nn::Index j0,
+                             nn::Index j1) {
+    for (nn::Index j = j0; j < j1; ++j) dY_(k, j) = scale * (Q(k, j) - cs_.target(k, j));
   };
   if (one_by_one) {
     if (target_) targets(0, K_);
-    critics_->begin_members(cs_.input, B);
-    for (int k = 0; k < K_; ++k) {
-      critics_->forward_one(k);
-      const auto Q = critics_->output();
-      if (!target_) {
-        q_next = Q.data() + B * Q.outerStride();
-        ld = Q.outerStride();
-        targets(k, k + 1);
-      }
-      loss(k, Q);
-      critics_->backward_one(k, dY_);
+    critics_->begin_members(cs_.input, B, shares);
+    const auto Q = critics_->output();
+    if (!target_) {
+      q_next = Q.data() + B * Q.outerStride();
+      ld = Q.outerStride();
     }
+    nn::parallel_for(pool_.get(), shares, [&](nn::Index t, int) {
+      const int s = static_cast<int>(t);
+      for (const Critics::MemberPart& p : critics_->member_parts(s)) {
+        critics_->forward_part(s, p);
+        const int j0 = static_cast<int>(p.j0), j1 = static_cast<int>(p.j1);
+        if (!target_) targets(static_cast<int>(p.k), static_cast<int>(p.k) + 1, j0, j1);
+        loss_grad(static_cast<int>(p.k), Q, j0, j1);
+        critics_->backward_part(s, p, dY_);
+      }
+    });
+    critics_->end_members(dY_);
   } else {
     if (G_ == 1) {
       critics_->forward(cs_.input, B);
@@ -438,8 +440,21 @@ void OnsacAgent::critic_update() {
       ld = Q.outerStride();
     }
     targets(0, K_);
-    for (int k = 0; k < K_; ++k) loss(k, Q);
+    for (int k = 0; k < K_; ++k) loss_grad(k, Q, 0, B);
     critics_->backward(dY_);
+  }
+  // The losses, critic by critic (after every backward: the same sums either way).
+  const auto Q = critics_->output();
+  double q_sum = 0;
+  for (int k = 0; k < K_; ++k) {
+    double l = 0;
+    for (nn::Index j = 0; j < B; ++j) {
+      const float d = Q(k, j) - cs_.target(k, j);
+      l += static_cast<double>(d) * d;
+      q_sum += Q(k, j);
+    }
+    cs_.loss[static_cast<std::size_t>(k)] = l / B_;
+    if (!std::isfinite(l)) numerical("critic " + std::to_string(k) + " loss", l);
   }
   cs_.q_mean = q_sum / (static_cast<double>(K_) * B_);
 

@@ -73,10 +73,33 @@ void Critics::forward_member(int k, const nn::ConstMatrixRef<float>& X, nn::Inde
   out_.row(k).head(cols_) = mlps_[static_cast<std::size_t>(k)]->forward(X, keep);
 }
 
-void Critics::begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep) {
+bool Critics::members_shareable(nn::Index cols, nn::Index keep, int shares) const noexcept {
+  return ensemble_ && ensemble_->members_shareable(cols, keep, shares);
+}
+
+void Critics::begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep, int shares) {
   if (!ensemble_) throw std::logic_error("Critics::begin_members needs the fused layout");
   cols_ = X.cols();
-  ensemble_->begin_members(X, keep);
+  ensemble_->begin_members(X, keep, shares);
+}
+
+const std::vector<Critics::MemberPart>& Critics::member_parts(int share) const noexcept {
+  return ensemble_->member_parts(share);
+}
+
+void Critics::forward_part(int share, const MemberPart& p) {
+  if (!ensemble_) throw std::logic_error("Critics::forward_part needs the fused layout");
+  ensemble_->forward_part(share, p);
+}
+
+void Critics::backward_part(int share, const MemberPart& p, const nn::ConstMatrixRef<float>& dY) {
+  if (!ensemble_) throw std::logic_error("Critics::backward_part needs the fused layout");
+  ensemble_->backward_part(share, p, dY);
+}
+
+void Critics::end_members(const nn::ConstMatrixRef<float>& dY) {
+  if (!ensemble_) throw std::logic_error("Critics::end_members needs the fused layout");
+  ensemble_->end_members(dY);
 }
 
 void Critics::forward_one(int k) {

@@ -30,9 +30,11 @@ Temperature parse_temperature(std::string_view n) {
 
 void td_targets(const float* q_next, std::ptrdiff_t ld, int K, int B, const float* reward,
                 const float* mask, const float* log_prob, std::ptrdiff_t group_stride, double alpha,
-                double gamma, CriticTarget mode, float* y, int first, int last) noexcept {
+                double gamma, CriticTarget mode, float* y, int first, int last, int j0,
+                int j1) noexcept {
   if (last < 0) last = K;
-  for (int j = 0; j < B; ++j) {
+  if (j1 < 0) j1 = B;
+  for (int j = j0; j < j1; ++j) {
     const float* q = q_next + j * ld;
     double shared = 0;  // min or mean over the critics (one minibatch)
     if (mode == CriticTarget::min) {

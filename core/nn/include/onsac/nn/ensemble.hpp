@@ -83,12 +83,27 @@ class Ensemble {
     net_.backward(view_of<T>(dY), mode, &dx, pool_);
   }
 
-  // The critic step member by member on one core (detail/network.hpp, begin_members): the same
-  // bits as forward(X, keep) then backward(dY), with one member's workspace in the cache. The
-  // thread pool is not used. forward_one(k) returns member k's output (out x B).
-  void begin_members(const ConstMatrixRef<T>& X, Index keep) {
-    net_.begin_members(view_of<T>(X), keep);
+  // The critic step member by member (detail/network.hpp, begin_members): the same bits as
+  // forward(X, keep) then backward(dY), with one member's workspace in each core's cache.
+  // begin_members(X, keep, shares); then share s (on its own thread) runs forward_part(s, p) and
+  // backward_part(s, p, dY) for each p in member_parts(s); then end_members(dY) (the split
+  // members' gradients, on the thread pool). shares > 1 needs members_shareable(). The one-share
+  // form: forward_one(k) returns member k's output (out x B); backward_one(K - 1) ends the step.
+  using MemberPart = typename detail::Network<T>::MemberPart;
+  bool members_shareable(Index cols, Index keep, int shares) const noexcept {
+    return net_.members_shareable(cols, keep, shares);
   }
+  void begin_members(const ConstMatrixRef<T>& X, Index keep, int shares = 1) {
+    net_.begin_members(view_of<T>(X), keep, shares);
+  }
+  const std::vector<MemberPart>& member_parts(int share) const noexcept {
+    return net_.member_parts(share);
+  }
+  void forward_part(int share, const MemberPart& p) { net_.forward_part(share, p); }
+  void backward_part(int share, const MemberPart& p, const ConstMatrixRef<T>& dY) {
+    net_.backward_part(share, p, view_of<T>(dY));
+  }
+  void end_members(const ConstMatrixRef<T>& dY) { net_.end_members(view_of<T>(dY), pool_); }
   ConstMatrixMap<T> forward_one(Index k) { return map(net_.forward_one(k)); }
   void backward_one(Index k, const ConstMatrixRef<T>& dY) { net_.backward_one(k, view_of<T>(dY)); }
 

@@ -84,16 +84,39 @@ class Network {
   // forward). Parameter gradients per `mode`; dX (in0 x Bb) when dX != nullptr (overwritten).
   void backward(View<const T> dY, GradMode mode, const View<T>* dX, ThreadPool* pool);
 
-  // One-core training step member by member, for the critic update: begin_members(X, keep)
-  // takes the input as forward() would (no thread pool); then for k = 0, 1, ..., K-1 in turn
-  // forward_one(k) returns member k's output row (out x B), and backward_one(k, dY) backpropagates
-  // the first B' <= keep columns of dY's member-k rows (K*out x B', the other rows are not read),
-  // overwriting member k's parameter gradients. Bit for bit the outputs and gradients of
-  // forward(X, nullptr, keep) + backward(dY, overwrite): the same kernels on the same operands.
-  // Every member's activations go through ONE out x cap workspace per layer, which stays in the
-  // cache from member to member (the K-member workspaces are 5x larger and come from memory).
-  // After backward_one(K - 1) the network is back in its normal mode; forward() may follow.
-  void begin_members(View<const T> X, Index keep);
+  // The critic training step member by member, on `shares` threads (one is allowed), for the
+  // critic update. begin_members(X, keep, shares) takes the input as forward() would, and shares
+  // the (member, kept column chunk) pairs out as forward(WorkSplit::members) does: share s gets a
+  // contiguous run of them, member_parts(s), each a member's run of chunks [c0, c1) (a member can
+  // be split between two shares). Then each share, on its own thread, for each of its parts in
+  // turn: forward_part(s, p) writes member p.k's output on the part's columns [p.j0, p.j1) and on
+  // the bootstrap columns that pair with them (keep + j; with one share, on every column of X);
+  // backward_part(s, p, dY) backpropagates dY's member-k rows on the part's columns (the other
+  // rows and columns are not read; dY keeps its columns until end_members) and, for a whole
+  // member, overwrites its parameter gradients. When every share is done, end_members(dY, pool)
+  // computes the gradients of the split members (row blocks on the pool) and returns to normal
+  // mode. Bit for bit the outputs and gradients of forward(X, nullptr, keep) + backward(dY,
+  // overwrite): the same kernels on the same operands. Each share's activations go through ONE
+  // out x cap workspace per layer, which stays in that core's cache from member to member (the
+  // K-member workspaces are 5x larger and come from memory); a split member's parts go to the
+  // K-member workspaces (they must all stay until end_members). More than one share needs members_shareable(): whole chunks kept (keep a multiple of
+  // the chunk width) and X = [keep columns | keep bootstrap columns].
+  // forward_one(k) / backward_one(k, dY): the one-share form (begin_members(X, keep)), member k's
+  // whole part; backward_one(K - 1) ends the step (B' <= keep columns of dY may be passed).
+  struct MemberPart {
+    Index k = 0;            // member
+    Index c0 = 0, c1 = 0;   // kept column chunks [c0, c1)
+    Index j0 = 0, j1 = 0;   // their columns, [j0, j1) within [0, keep)
+    bool whole = false;     // all of member k's kept chunks
+  };
+  bool members_shareable(Index cols, Index keep, int shares) const noexcept;
+  void begin_members(View<const T> X, Index keep, int shares = 1);
+  const std::vector<MemberPart>& member_parts(int share) const noexcept {
+    return parts_[static_cast<std::size_t>(share)];
+  }
+  void forward_part(int share, const MemberPart& p);
+  void backward_part(int share, const MemberPart& p, View<const T> dY);
+  void end_members(View<const T> dY, ThreadPool* pool);
   View<const T> forward_one(Index k);
   void backward_one(Index k, View<const T> dY);
 
@@ -114,7 +137,8 @@ class Network {
   // Activation views of hidden layer l, member k: rows of the fused K*out_l workspaces, or in
   // one-member mode the out_l x cap ones.
   enum class Ws { zx, h, d, dz };  // the order of the sets in act()
-  View<T> act(Ws w, Index l, Index k, Index j0, Index nc) const noexcept;
+  // `share`: whose one-member workspaces (one-member mode only).
+  View<T> act(Ws w, Index l, Index k, Index j0, Index nc, int share = 0) const noexcept;
 
   // What forward() and begin_members() share: the input checks and copies, the chunk counts, the
   // kept columns and the scratch for `workers`.
@@ -122,14 +146,25 @@ class Network {
   // Columns [j0, j0 + nc) of the forward input into x_copy_ (for the parameter gradients).
   void copy_input(Index j0, Index nc) noexcept;
   // Member k's layers on columns [j0, j0 + nc) of the forward input; keep: into the workspaces.
+  // In one-member mode `worker` is the share.
   void forward_member_chunk(int worker, Index k, Index j0, Index nc, bool keep) noexcept;
   // The transposed weights of member k (k = K: layer 0, all members) in worker w's own copy,
   // made on first use in this backward call (so they stay in the cache of the core that uses them).
   const T* wt(int w, Index l, Index k) noexcept;
   void size_wt(int workers);
-  void backward_member_chunk(int worker, Index k, Index j0, Index nc) noexcept;
+  void backward_member_chunk(int worker, Index k, Index j0, Index nc, View<const T> dy) noexcept;
   void input_grad_chunk(int worker, Index j0, Index nc) noexcept;
-  void param_task(const RowTask& t) noexcept;
+  // Row block t's weight and bias gradients from columns [j0, j1) (dense `mode`: overwrite or
+  // accumulate), reading share's one-member workspaces in one-member mode (act()).
+  void param_cols(const RowTask& t, View<const T> dy, int share, Index j0, Index j1,
+                  GradMode mode) noexcept;
+  // Row block t's LayerNorm gain/bias gradients: the per-chunk partial sums of the first n_chunks
+  // chunks, in chunk order.
+  void ln_param_sums(const RowTask& t, Index n_chunks, GradMode mode) noexcept;
+  void param_task(const RowTask& t) noexcept;  // normal mode: all columns of dy_
+  // One-member mode: row block t of the member it belongs to, over the first dy.cols columns.
+  void solo_param_task(const RowTask& t, View<const T> dy) noexcept;
+  int chunk_share(Index k, Index c) const noexcept;  // the share of member k's kept chunk c
 
   // Task plans (owner_plan() in thread_pool.hpp). WorkSplit::members: worker w of n takes the
   // (member, chunk) items at member-major positions [w/n, (w+1)/n) of the kept chunks and the same
@@ -167,14 +202,25 @@ class Network {
   // rstd (K x cap, member-major); output Y (K*out x cap).
   using Buffer = std::vector<T, Eigen::aligned_allocator<T>>;
   std::vector<Buffer> zx_, h_, d_, dz_, rstd_;
-  // One-member mode (begin_members): the same per layer, out_l x cap (sized at first use for
-  // solo_cap_ columns), member k's parameter-gradient row blocks, and the call's state.
-  std::vector<Buffer> zx1_, h1_, d1_, dz1_;
+  // One-member mode (begin_members): per share, the same per layer, out_l x cap (sized at first
+  // use for solo_cap_ columns and solo_sets_ shares; a member split between shares uses the
+  // K-member workspaces instead); member k's parameter-gradient row blocks;
+  // the plan (parts per share, the row blocks of split members) for plan_keep_ chunks and
+  // shares_; and the call's state: each share's next part and whether it is forwarded.
+  std::vector<std::vector<Buffer>> zx1_, h1_, d1_, dz1_;  // [share][layer]
   Index solo_cap_ = 0;
+  int solo_sets_ = 0;
   std::vector<std::vector<RowTask>> solo_rows_;
+  std::vector<std::vector<MemberPart>> parts_;
+  std::vector<RowTask> split_rows_;
+  std::vector<char> split_member_;  // [k]: member k is split between shares
+  Index plan_keep_ = -1, plan_chunk_ = -1;
+  int shares_ = 0;
+  Index keep_req_ = 0;  // begin_members' keep (columns)
+  std::vector<Index> solo_cursor_;
+  std::vector<char> solo_forwarded_;
   bool solo_ = false;      // act() maps to the one-member workspaces
   bool solo_fwd_ = false;  // the last forward was begin_members (backward() would read stale data)
-  Index solo_next_ = 0, solo_fwd_k_ = -1;
   // LayerNorm parameter-gradient partial sums per column chunk, per hidden layer:
   // [chunk][beta sums (K*out) | gain sums (K*out)].
   std::vector<Buffer> ln_part_;

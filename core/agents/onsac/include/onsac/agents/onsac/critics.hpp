@@ -57,11 +57,20 @@ class Critics {
   // dX = sum_i dY_i dQ_i/dX ((obs + action) x B'), parameter gradients untouched.
   void backward_input(const nn::ConstMatrixRef<float>& dY, nn::MatrixRef<float> dX);
 
-  // The critic step member by member on one core (fused layout only; nn::Ensemble::begin_members):
-  // begin_members(X, keep), then for k = 0..K-1 forward_one(k) (writes row k of output()) and
-  // backward_one(k, dY) (reads row k of dY, overwrites critic k's gradients). The same bits as
-  // forward(X, keep) + backward(dY).
-  void begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep);
+  // The critic step member by member (fused layout only; nn::Ensemble::begin_members), on
+  // `shares` threads: begin_members(X, keep, shares); then share s, on its own thread, for each
+  // p in member_parts(s): forward_part(s, p) (writes row p.k of output() on the part's columns
+  // and their bootstrap columns), backward_part(s, p, dY) (reads row p.k of dY on the part's
+  // columns); then end_members(dY). Critic k's gradients are overwritten. The same bits as
+  // forward(X, keep) + backward(dY). shares > 1 needs members_shareable(). The one-share form:
+  // forward_one(k), backward_one(k, dY) for k = 0..K-1.
+  using MemberPart = nn::Ensemble<float>::MemberPart;
+  bool members_shareable(nn::Index cols, nn::Index keep, int shares) const noexcept;
+  void begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep, int shares = 1);
+  const std::vector<MemberPart>& member_parts(int share) const noexcept;
+  void forward_part(int share, const MemberPart& p);
+  void backward_part(int share, const MemberPart& p, const nn::ConstMatrixRef<float>& dY);
+  void end_members(const nn::ConstMatrixRef<float>& dY);
   void forward_one(int k);
   void backward_one(int k, const nn::ConstMatrixRef<float>& dY);
 

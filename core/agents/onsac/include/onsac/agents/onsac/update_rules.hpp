@@ -20,10 +20,12 @@ CriticTarget parse_critic_target(std::string_view name);
 // reward, mask, log_prob: the sample's values; each is read at [i * group_stride + j] for critic
 // i, so group_stride = B gives every critic its own minibatch (independent_minibatches) and 0 one
 // shared minibatch. Writes y (K x B, leading dimension K), or only its rows [first, last) (last
-// < 0: K), each with the same operations as in the whole call; min and mean read every q row.
+// < 0: K) on the columns [j0, j1) (j1 < 0: B), each with the same operations as in the whole call
+// (only those columns of q_next are read); min and mean read every q row.
 void td_targets(const float* q_next, std::ptrdiff_t ld, int K, int B, const float* reward,
                 const float* mask, const float* log_prob, std::ptrdiff_t group_stride, double alpha,
-                double gamma, CriticTarget mode, float* y, int first = 0, int last = -1) noexcept;
+                double gamma, CriticTarget mode, float* y, int first = 0, int last = -1,
+                int j0 = 0, int j1 = -1) noexcept;
 
 // ---- actor weights ----
 // L_pi = sum_j c_j (alpha log pi(a~_j|s_j) - Q(s_j, a~_j)) over the R samples of every state of D,
