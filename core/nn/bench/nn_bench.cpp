@@ -91,28 +91,37 @@ void BM_CriticStep(benchmark::State& state) {
   fill_normal(r, rng);
   m.setOnes();
   X.block(0, B, t.obs, B) = next_obs;
-  // As the agent does: on one thread critic by critic (begin_members), otherwise all together.
-  const auto loss_grad = [&](nn::Index k, const auto& q, const auto& logp) {
-    for (nn::Index j = 0; j < B; ++j) {
+  // As the agent does: critic by critic on each thread (begin_members; two threads: 2.5 critics
+  // each), or all together when the chunk width (ONSAC_NN_CHUNK) leaves the batch no whole number
+  // of chunks on two threads.
+  const auto loss_grad = [&](nn::Index k, const auto& q, const auto& logp, nn::Index j0,
+                             nn::Index j1) {
+    for (nn::Index j = j0; j < j1; ++j) {
       const float y = r(0, j) + gamma * m(0, j) * (q(k, B + j) - alpha * logp(0, j));
       dQ(k, j) = 2.0f * (q(k, j) - y) / float(B);
     }
   };
+  const bool by_members = critics.members_shareable(2 * B, B, threads);
   for (auto _ : state) {
     fill_normal(eps, rng);  // not timed separately: 256 x act normals
     actor.sample(next_obs, eps);
     X.block(t.obs, B, t.act, B) = actor.actions();
     const auto logp = actor.log_prob();
-    if (threads == 1) {
-      critics.begin_members(X, B);
-      for (nn::Index k = 0; k < kMembers; ++k) {
-        critics.forward_one(k);
-        loss_grad(k, critics.output(), logp);
-        critics.backward_one(k, dQ);
-      }
+    if (by_members) {
+      critics.begin_members(X, B, threads);
+      const auto q = critics.output();
+      nn::parallel_for(&pool, threads, [&](nn::Index task, int) {
+        const int s = static_cast<int>(task);
+        for (const auto& p : critics.member_parts(s)) {
+          critics.forward_part(s, p);
+          loss_grad(p.k, q, logp, p.j0, p.j1);
+          critics.backward_part(s, p, dQ);
+        }
+      });
+      critics.end_members(dQ);
     } else {
       const auto q = critics.forward(X, B);
-      for (nn::Index k = 0; k < kMembers; ++k) loss_grad(k, q, logp);
+      for (nn::Index k = 0; k < kMembers; ++k) loss_grad(k, q, logp, 0, B);
       critics.backward(dQ, nn::GradMode::overwrite);
     }
     benchmark::DoNotOptimize(critics.grads().data());

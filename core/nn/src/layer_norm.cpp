@@ -339,16 +339,16 @@ void layer_norm_tanh_backward(View<T> D, View<const T> H, View<const T> xhat, co
     backward_columns<T, true, false>(D, H, xhat, rstd, gain, dZ, nullptr, nullptr);
 }
 
-#define ONSAC_NN_INSTANTIATE(T)                                                                   \
-  template void layer_norm_forward<T>(View<const T>, const T*, const T*, T, View<T>, T*,          \
-                                      View<T>) noexcept;                                          \
-  template void layer_norm_backward_input<T>(View<const T>, View<const T>, const T*, const T*,    \
-                                             View<T>) noexcept;                                   \
-  template void layer_norm_backward_params<T>(View<const T>, View<const T>, T*, T*,               \
-                                              GradMode) noexcept;                                 \
-  template void layer_norm_tanh_forward<T>(View<T>, const T*, const T*, T, T*, View<T>,          \
-                                           bool) noexcept;                                        \
-  template void layer_norm_tanh_backward<T>(View<T>, View<const T>, View<const T>, const T*,      \
+#define ONSAC_NN_INSTANTIATE(T)                                                                \
+  template void layer_norm_forward<T>(View<const T>, const T*, const T*, T, View<T>, T*,       \
+                                      View<T>) noexcept;                                       \
+  template void layer_norm_backward_input<T>(View<const T>, View<const T>, const T*, const T*, \
+                                             View<T>) noexcept;                                \
+  template void layer_norm_backward_params<T>(View<const T>, View<const T>, T*, T*,            \
+                                              GradMode) noexcept;                              \
+  template void layer_norm_tanh_forward<T>(View<T>, const T*, const T*, T, T*, View<T>,        \
+                                           bool) noexcept;                                     \
+  template void layer_norm_tanh_backward<T>(View<T>, View<const T>, View<const T>, const T*,   \
                                             const T*, View<T>, T*, T*) noexcept;
 ONSAC_NN_INSTANTIATE(float)
 ONSAC_NN_INSTANTIATE(double)

@@ -324,6 +324,29 @@ TEST(Ensemble, MemberByMemberStepRefusesMisuse) {
   // A normal forward ends the member-by-member step.
   ens.forward(X, 32);
   EXPECT_NO_THROW(ens.backward(dQ));
+
+  // Two shares (here driven from one thread, in an order a real run could take).
+  const Matrix<float> X2 = t::random_matrix<float>(5, 64, rng);
+  ens.begin_members(X2, 32, 2);
+  const auto& p0 = ens.member_parts(0);
+  const auto& p1 = ens.member_parts(1);
+  ASSERT_EQ(p0.size(), 2u);  // 3 critics x 1 chunk: critics 0, 1 | 2
+  ASSERT_EQ(p1.size(), 1u);
+  EXPECT_THROW(ens.forward_part(0, p0[1]), std::logic_error);       // not the share's next part
+  EXPECT_THROW(ens.forward_part(1, p0[0]), std::logic_error);       // another share's part
+  EXPECT_THROW(ens.forward_part(2, p0[0]), std::logic_error);       // no such share
+  EXPECT_THROW(ens.backward_part(0, p0[0], dQ), std::logic_error);  // before its forward
+  ens.forward_part(0, p0[0]);
+  ens.forward_part(1, p1[0]);
+  const Matrix<float> narrow = t::random_matrix<float>(K, 16, rng);
+  EXPECT_THROW(ens.backward_part(0, p0[0], narrow), std::invalid_argument);  // not every column
+  ens.backward_part(0, p0[0], dQ);
+  ens.backward_part(1, p1[0], dQ);
+  EXPECT_THROW(ens.end_members(dQ), std::logic_error);  // critic 1 not done
+  ens.forward_part(0, p0[1]);
+  ens.backward_part(0, p0[1], dQ);
+  EXPECT_NO_THROW(ens.end_members(dQ));
+  EXPECT_THROW(ens.end_members(dQ), std::logic_error);  // already ended
 }
 
 // The member-by-member step on two threads (two shares, a contiguous half of the (member, chunk)

@@ -152,10 +152,14 @@ TEST(Agent, SameSeedSameRunDifferentSeedDifferentRun) {
   EXPECT_FALSE(same_bits<float>(a->actor().params(), c->actor().params()));
 }
 
-// One thread runs the critic step critic by critic (Critics::begin_members) whenever the targets
-// allow it (self, or any target with target networks), two threads all critics together: the
-// same bits, also with min targets (one thread falls back to the whole-ensemble step), with a
-// minibatch of several column chunks (40: one and a quarter) and with LayerNorm off.
+// The critic step runs critic by critic on each thread (Critics::begin_members) whenever the
+// targets allow it (self, or any target with target networks) and, on two threads, the minibatch
+// is a whole number of column chunks (32 columns); otherwise all critics together. One thread
+// against two, the same bits: self targets with the test's 8-column minibatch (two threads: all
+// together), min targets (both: all together), target networks + mean, 40 columns (one and a
+// quarter chunks), LayerNorm off, and on two threads critic by critic: 64 columns (3 critics x 2
+// chunks shared 3 + 3: critic 1 split between the threads), 32 (critics 0, 1 | 2), 64 with target
+// networks.
 class ThreadCountTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ThreadCountTest, DoesNotChangeTheResult) {
@@ -166,13 +170,16 @@ TEST_P(ThreadCountTest, DoesNotChangeTheResult) {
   EXPECT_TRUE(same_bits<float>(a->actor().params(), b->actor().params()));
 }
 
-const char* const kThreadCountNames[] = {"self", "min", "target_networks_mean",
-                                         "batch_of_two_chunks", "no_layer_norm"};
+const char* const kThreadCountNames[] = {
+    "self",          "min",          "target_networks_mean", "batch_of_a_chunk_and_a_quarter",
+    "no_layer_norm", "shared_split", "shared_whole_critics", "shared_target_networks"};
 
 INSTANTIATE_TEST_SUITE_P(Agent, ThreadCountTest,
                          ::testing::Values("", "critic_target = \"min\"\n",
                                            "target_network = true\ncritic_target = \"mean\"\n",
-                                           "batch_size = 40\n", "layer_norm = false\n"),
+                                           "batch_size = 40\n", "layer_norm = false\n",
+                                           "batch_size = 64\n", "batch_size = 32\n",
+                                           "batch_size = 64\ntarget_network = true\n"),
                          [](const ::testing::TestParamInfo<std::string>& i) {
                            return std::string(kThreadCountNames[i.index]);
                          });

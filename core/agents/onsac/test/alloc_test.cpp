@@ -91,14 +91,16 @@ TEST_P(NoAllocation, InTheCriticStepTheActorStepAndCollection) {
             per_reset * a->config().episodes_per_iteration);
 }
 
-// Two threads: the whole-ensemble critic step; one thread: critic by critic (self targets, or
-// any with target networks), except for min targets without them.
+// Critic by critic on each thread (self targets, or any with target networks; batch 64 = two
+// column chunks, so that on two threads one of the 3 critics is split between them), and the
+// whole-ensemble critic step (min targets without target networks, independent minibatches).
 INSTANTIATE_TEST_SUITE_P(
     Variants, NoAllocation,
     ::testing::Values("threads = 2\n", "threads = 2\nindependent_minibatches = true\n",
                       "threads = 2\ntarget_network = true\ncritic_target = \"min\"\n",
                       "threads = 1\n", "threads = 1\ntarget_network = true\n",
-                      "threads = 1\ncritic_target = \"min\"\n"),
+                      "threads = 1\ncritic_target = \"min\"\n",
+                      "threads = 2\ncritic_target = \"min\"\n"),
     [](const auto& i) { return "variant" + std::to_string(i.index); });
 
 }  // namespace

@@ -99,15 +99,16 @@ class Network {
   // overwrite): the same kernels on the same operands. Each share's activations go through ONE
   // out x cap workspace per layer, which stays in that core's cache from member to member (the
   // K-member workspaces are 5x larger and come from memory); a split member's parts go to the
-  // K-member workspaces (they must all stay until end_members). More than one share needs members_shareable(): whole chunks kept (keep a multiple of
-  // the chunk width) and X = [keep columns | keep bootstrap columns].
-  // forward_one(k) / backward_one(k, dY): the one-share form (begin_members(X, keep)), member k's
-  // whole part; backward_one(K - 1) ends the step (B' <= keep columns of dY may be passed).
+  // K-member workspaces (they must all stay until end_members). More than one share needs
+  // members_shareable(): whole chunks kept (keep a multiple of the chunk width) and X = [keep
+  // columns | keep bootstrap columns]. forward_one(k) / backward_one(k, dY): the one-share form
+  // (begin_members(X, keep)), member k's whole part; backward_one(K - 1) ends the step (B' <= keep
+  // columns of dY may be passed).
   struct MemberPart {
-    Index k = 0;            // member
-    Index c0 = 0, c1 = 0;   // kept column chunks [c0, c1)
-    Index j0 = 0, j1 = 0;   // their columns, [j0, j1) within [0, keep)
-    bool whole = false;     // all of member k's kept chunks
+    Index k = 0;           // member
+    Index c0 = 0, c1 = 0;  // kept column chunks [c0, c1)
+    Index j0 = 0, j1 = 0;  // their columns, [j0, j1) within [0, keep)
+    bool whole = false;    // all of member k's kept chunks
   };
   bool members_shareable(Index cols, Index keep, int shares) const noexcept;
   void begin_members(View<const T> X, Index keep, int shares = 1);

@@ -24,8 +24,8 @@ CriticTarget parse_critic_target(std::string_view name);
 // (only those columns of q_next are read); min and mean read every q row.
 void td_targets(const float* q_next, std::ptrdiff_t ld, int K, int B, const float* reward,
                 const float* mask, const float* log_prob, std::ptrdiff_t group_stride, double alpha,
-                double gamma, CriticTarget mode, float* y, int first = 0, int last = -1,
-                int j0 = 0, int j1 = -1) noexcept;
+                double gamma, CriticTarget mode, float* y, int first = 0, int last = -1, int j0 = 0,
+                int j1 = -1) noexcept;
 
 // ---- actor weights ----
 // L_pi = sum_j c_j (alpha log pi(a~_j|s_j) - Q(s_j, a~_j)) over the R samples of every state of D,
