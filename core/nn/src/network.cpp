@@ -615,7 +615,8 @@ void Network<T>::solo_param_task(const RowTask& t, View<const T> dy) noexcept {
 
 template <class T>
 bool Network<T>::members_shareable(Index cols, Index keep, int shares) const noexcept {
-  return shares == 1 || (shares > 1 && keep > 0 && keep % chunk_ == 0 && cols == 2 * keep);
+  return shares == 1 ||
+         (shares > 1 && keep > 0 && keep % chunk_ == 0 && (cols == 2 * keep || cols == keep));
 }
 
 template <class T>
@@ -623,8 +624,8 @@ void Network<T>::begin_members(View<const T> X, Index keep, int shares) {
   if (shares < 1) throw std::invalid_argument("nn: begin_members needs at least one share");
   if (!members_shareable(X.cols, keep, shares))
     throw std::invalid_argument(
-        "nn: begin_members with several shares needs whole kept chunks and X = [keep | keep] "
-        "columns (members_shareable)");
+        "nn: begin_members with several shares needs whole kept chunks and X = [keep | keep] or "
+        "[keep] columns (members_shareable)");
   start_forward(X, keep, shares, WorkSplit::members);
   const bool ln = spec_.layer_norm;
   if (solo_cap_ != cap_ || solo_sets_ < shares) {
@@ -715,7 +716,7 @@ void Network<T>::forward_part(int share, const MemberPart& p) {
   };
   if (shares_ == 1) {
     for (Index c = fwd_keep_; c < fwd_chunks_; ++c) run(c);
-  } else {
+  } else if (fwd_chunks_ > fwd_keep_) {
     for (Index c = fwd_keep_ + q.c0; c < fwd_keep_ + q.c1; ++c) run(c);
   }
   for (Index c = q.c0; c < q.c1; ++c) run(c);

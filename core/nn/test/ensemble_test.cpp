@@ -351,52 +351,55 @@ TEST(Ensemble, MemberByMemberStepRefusesMisuse) {
 
 // The member-by-member step on two threads (two shares, a contiguous half of the (member, chunk)
 // pairs each, so that a member can be split between them) against forward(X, keep) +
-// backward(dY): the same outputs and gradients, bit for bit. X = [keep | keep] columns, keep whole
-// chunks (members_shareable); K = 1 (the one member split), 2, 3 and 5 (one member split),
-// LayerNorm on and off, one and two hidden layers. Each share reads only its parts' rows and
-// columns of dY until end_members.
+// backward(dY): the same outputs and gradients, bit for bit. X = [keep | keep] columns or the keep
+// columns alone, keep whole chunks (members_shareable); K = 1 (the one member split), 2, 3 and 5
+// (one member split), LayerNorm on and off, one and two hidden layers. Each share reads only its
+// parts' rows and columns of dY until end_members.
 TEST(Ensemble, MemberPartsOnTwoThreadsEqualTheWholeStep) {
   onsac::Rng rng(12);
   nn::ThreadPool pool(2);
   for (bool ln : {true, false})
     for (const std::vector<Index>& hidden : {std::vector<Index>{40}, std::vector<Index>{72, 33}})
       for (Index K : {Index(1), Index(2), Index(3), Index(5)})
-        for (Index keep : {Index(64), Index(96)}) {
-          const auto spec = critic(7, hidden, 1, ln);
-          const std::string where = std::to_string(ln) + " " + std::to_string(hidden.size()) +
-                                    " K " + std::to_string(K) + " keep " + std::to_string(keep);
-          const Matrix<float> X = t::random_matrix<float>(7, 2 * keep, rng);
-          nn::Ensemble<float> whole(spec, K), shared(spec, K, &pool);
-          onsac::Rng i1(5), i2(5);
-          whole.init(i1);
-          shared.init(i2);
-          const Matrix<float> dQ = t::random_matrix<float>(K, keep, rng);
-          const Matrix<float> q = whole.forward(X, keep);
-          whole.backward(dQ);
-          ASSERT_TRUE(shared.members_shareable(X.cols(), keep, 2));
-          shared.begin_members(X, keep, 2);
-          Index parts = 0, split = 0;
-          for (int s = 0; s < 2; ++s) parts += static_cast<Index>(shared.member_parts(s).size());
-          for (int s = 0; s < 2; ++s)
-            for (const auto& p : shared.member_parts(s)) split += !p.whole;
-          EXPECT_EQ(parts, K + split / 2) << where;
-          nn::parallel_for(&pool, 2, [&](Index t, int) {
-            const int s = static_cast<int>(t);
-            for (const auto& p : shared.member_parts(s)) {
-              shared.forward_part(s, p);
-              shared.backward_part(s, p, dQ);
-            }
-          });
-          shared.end_members(dQ);
-          EXPECT_EQ(shared.output(), q) << where;
-          EXPECT_TRUE(
-              std::equal(whole.grads().begin(), whole.grads().end(), shared.grads().begin()))
-              << where;
-        }
+        for (Index keep : {Index(64), Index(96)})
+          for (Index cols : {2 * keep, keep}) {
+            const auto spec = critic(7, hidden, 1, ln);
+            const std::string where = std::to_string(ln) + " " + std::to_string(hidden.size()) +
+                                      " K " + std::to_string(K) + " keep " + std::to_string(keep) +
+                                      " cols " + std::to_string(cols);
+            const Matrix<float> X = t::random_matrix<float>(7, cols, rng);
+            nn::Ensemble<float> whole(spec, K), shared(spec, K, &pool);
+            onsac::Rng i1(5), i2(5);
+            whole.init(i1);
+            shared.init(i2);
+            const Matrix<float> dQ = t::random_matrix<float>(K, keep, rng);
+            const Matrix<float> q = whole.forward(X, keep);
+            whole.backward(dQ);
+            ASSERT_TRUE(shared.members_shareable(X.cols(), keep, 2));
+            shared.begin_members(X, keep, 2);
+            Index parts = 0, split = 0;
+            for (int s = 0; s < 2; ++s) parts += static_cast<Index>(shared.member_parts(s).size());
+            for (int s = 0; s < 2; ++s)
+              for (const auto& p : shared.member_parts(s)) split += !p.whole;
+            EXPECT_EQ(parts, K + split / 2) << where;
+            nn::parallel_for(&pool, 2, [&](Index t, int) {
+              const int s = static_cast<int>(t);
+              for (const auto& p : shared.member_parts(s)) {
+                shared.forward_part(s, p);
+                shared.backward_part(s, p, dQ);
+              }
+            });
+            shared.end_members(dQ);
+            EXPECT_EQ(shared.output(), q) << where;
+            EXPECT_TRUE(
+                std::equal(whole.grads().begin(), whole.grads().end(), shared.grads().begin()))
+                << where;
+          }
   // Not shareable: a kept prefix that is no whole number of chunks, or X not [keep | keep].
   nn::Ensemble<float> ens(critic(7, {40}, 1, true), 3, &pool);
   EXPECT_FALSE(ens.members_shareable(100, 50, 2));
   EXPECT_FALSE(ens.members_shareable(96, 64, 2));
+  EXPECT_TRUE(ens.members_shareable(64, 64, 2));  // no bootstrap columns (target networks)
   EXPECT_TRUE(ens.members_shareable(100, 50, 1));
   const Matrix<float> X = t::random_matrix<float>(7, 100, rng);
   EXPECT_THROW(ens.begin_members(X, 50, 2), std::invalid_argument);

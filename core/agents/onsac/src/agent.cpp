@@ -381,9 +381,11 @@ void OnsacAgent::critic_update() {
   // each thread (forward, targets, dL/dQ, backward: Critics::begin_members), so that one critic's
   // activations stay in that core's cache; each thread takes a contiguous share of the (critic,
   // column chunk) pairs (two threads: 2.5 critics each). The same bits as all critics together.
+  // With target networks the critics themselves need only the (s, a) columns.
+  const nn::Index cols = target_ ? B : 2 * B;
   const int shares = nn::pool_size(pool_.get());
   const bool one_by_one = G_ == 1 && (target_ || target_mode_ == CriticTarget::self) &&
-                          critics_->members_shareable(cs_.input.cols(), B, shares);
+                          critics_->members_shareable(cols, B, shares);
   const float* q_next = nullptr;
   std::ptrdiff_t ld = 0;
   if (target_) {
@@ -410,7 +412,7 @@ void OnsacAgent::critic_update() {
   };
   if (one_by_one) {
     if (target_) targets(0, K_);
-    critics_->begin_members(cs_.input, B, shares);
+    critics_->begin_members(cs_.input.leftCols(cols), B, shares);
     const auto Q = critics_->output();
     if (!target_) {
       q_next = Q.data() + B * Q.outerStride();
@@ -429,12 +431,12 @@ void OnsacAgent::critic_update() {
     critics_->end_members(dY_);
   } else {
     if (G_ == 1) {
-      critics_->forward(cs_.input, B);
+      critics_->forward(cs_.input.leftCols(cols), B);
     } else {
       for (int k = 0; k < K_; ++k)
-        critics_->forward_member(k, cs_.input.middleCols(2 * B * k, 2 * B), B);
+        critics_->forward_member(k, cs_.input.middleCols(2 * B * k, cols), B);
     }
-    const auto Q = critics_->output();  // K x 2B
+    const auto Q = critics_->output();  // K x cols
     if (!target_) {
       q_next = Q.data() + B * Q.outerStride();
       ld = Q.outerStride();

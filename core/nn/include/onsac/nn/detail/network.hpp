@@ -101,9 +101,9 @@ class Network {
   // K-member workspaces are 5x larger and come from memory); a split member's parts go to the
   // K-member workspaces (they must all stay until end_members). More than one share needs
   // members_shareable(): whole chunks kept (keep a multiple of the chunk width) and X = [keep
-  // columns | keep bootstrap columns]. forward_one(k) / backward_one(k, dY): the one-share form
-  // (begin_members(X, keep)), member k's whole part; backward_one(K - 1) ends the step (B' <= keep
-  // columns of dY may be passed).
+  // columns | keep bootstrap columns] or the keep columns alone. forward_one(k) / backward_one(k,
+  // dY): the one-share form (begin_members(X, keep)), member k's whole part; backward_one(K - 1)
+  // ends the step (B' <= keep columns of dY may be passed).
   struct MemberPart {
     Index k = 0;           // member
     Index c0 = 0, c1 = 0;  // kept column chunks [c0, c1)
