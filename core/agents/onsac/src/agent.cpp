@@ -320,7 +320,8 @@ void OnsacAgent::set_actor_batch(const nn::ConstMatrixRef<float>& obs,
 //   y_i = r + gamma m (Q_i(s', a') - alpha log pi(a'|s'))   [ref: Q_i itself, no target network]
 //   loss_i = mean_j (y_ij - Q_i(s_j, a_j))^2,  dloss_i/dQ_i(s_j, a_j) = 2 (Q_ij - y_ij) / B.
 // (s, a) and (s', a') go through the critics in ONE forward of 2B columns; the backward covers the
-// first B. Q_i(s', a') is read from the same forward, so y_i bootstraps from critic i itself.
+// first B. Q_i(s', a') is read from the same forward, so y_i bootstraps from critic i itself (with
+// target networks the target copies take the (s', a') columns and the critics only (s, a)).
 // ------------------------------------------------------------------------------------------------
 
 void OnsacAgent::start_critic_phase() {
