@@ -332,9 +332,10 @@ TEST(Ensemble, MemberByMemberStepRefusesMisuse) {
   const auto& p1 = ens.member_parts(1);
   ASSERT_EQ(p0.size(), 2u);  // 3 critics x 1 chunk: critics 0, 1 | 2
   ASSERT_EQ(p1.size(), 1u);
-  EXPECT_THROW(ens.forward_part(0, p0[1]), std::logic_error);       // not the share's next part
-  EXPECT_THROW(ens.forward_part(1, p0[0]), std::logic_error);       // another share's part
-  EXPECT_THROW(ens.forward_part(2, p0[0]), std::logic_error);       // no such share
+  EXPECT_THROW(ens.forward_part(0, p0[1]), std::logic_error);  // not the share's next part
+  EXPECT_THROW(ens.forward_part(1, p0[0]), std::logic_error);  // another share's part
+  EXPECT_THROW(ens.forward_part(2, p0[0]), std::logic_error);  // no such share
+  EXPECT_THROW(ens.member_parts(2), std::out_of_range);
   EXPECT_THROW(ens.backward_part(0, p0[0], dQ), std::logic_error);  // before its forward
   ens.forward_part(0, p0[0]);
   ens.forward_part(1, p1[0]);

@@ -83,7 +83,8 @@ void Critics::begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep, 
   ensemble_->begin_members(X, keep, shares);
 }
 
-const std::vector<Critics::MemberPart>& Critics::member_parts(int share) const noexcept {
+const std::vector<Critics::MemberPart>& Critics::member_parts(int share) const {
+  if (!ensemble_) throw std::logic_error("Critics::member_parts needs the fused layout");
   return ensemble_->member_parts(share);
 }
 

@@ -96,9 +96,7 @@ class Ensemble {
   void begin_members(const ConstMatrixRef<T>& X, Index keep, int shares = 1) {
     net_.begin_members(view_of<T>(X), keep, shares);
   }
-  const std::vector<MemberPart>& member_parts(int share) const noexcept {
-    return net_.member_parts(share);
-  }
+  const std::vector<MemberPart>& member_parts(int share) const { return net_.member_parts(share); }
   void forward_part(int share, const MemberPart& p) { net_.forward_part(share, p); }
   void backward_part(int share, const MemberPart& p, const ConstMatrixRef<T>& dY) {
     net_.backward_part(share, p, view_of<T>(dY));

@@ -24,6 +24,7 @@
 #include <onsac/nn/detail/eigen.hpp>
 
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 namespace onsac::nn::detail {
@@ -112,7 +113,10 @@ class Network {
   };
   bool members_shareable(Index cols, Index keep, int shares) const noexcept;
   void begin_members(View<const T> X, Index keep, int shares = 1);
-  const std::vector<MemberPart>& member_parts(int share) const noexcept {
+  // Throws std::out_of_range for a share the last begin_members did not make.
+  const std::vector<MemberPart>& member_parts(int share) const {
+    if (share < 0 || share >= shares_)
+      throw std::out_of_range("nn: member_parts: no such share (begin_members first)");
     return parts_[static_cast<std::size_t>(share)];
   }
   void forward_part(int share, const MemberPart& p);

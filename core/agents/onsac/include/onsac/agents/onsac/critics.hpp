@@ -67,7 +67,7 @@ class Critics {
   using MemberPart = nn::Ensemble<float>::MemberPart;
   bool members_shareable(nn::Index cols, nn::Index keep, int shares) const noexcept;
   void begin_members(const nn::ConstMatrixRef<float>& X, nn::Index keep, int shares = 1);
-  const std::vector<MemberPart>& member_parts(int share) const noexcept;
+  const std::vector<MemberPart>& member_parts(int share) const;
   void forward_part(int share, const MemberPart& p);
   void backward_part(int share, const MemberPart& p, const nn::ConstMatrixRef<float>& dY);
   void end_members(const nn::ConstMatrixRef<float>& dY);
