@@ -529,10 +529,9 @@ void Network<T>::input_grad_chunk(int worker, Index j0, Index nc) noexcept {
 }
 
 template <class T>
-void Network<T>::param_cols(const RowTask& t, View<const T> dy, int share, Index j0, Index j1,
-                            GradMode mode) noexcept {
+void Network<T>::param_cols(const RowTask& t, View<const T> dy, int share, GradMode mode) noexcept {
   const bool ln = spec_.layer_norm;
-  const Index nc = j1 - j0;
+  const Index nc = dy.cols;
   const Index rb = t.r1 - t.r0;
   const auto i = static_cast<std::size_t>(t.l);
   const bool last = t.l + 1 == L_;
@@ -542,27 +541,27 @@ void Network<T>::param_cols(const RowTask& t, View<const T> dy, int share, Index
   if (t.l == 0) {
     const Index rows = K_ * out_[0];
     if (last) {
-      dz = {dy.data + t.r0 + j0 * dy.ld, rb, nc, dy.ld};
+      dz = {dy.data + t.r0, rb, nc, dy.ld};
     } else if (solo_ && !split_member_[static_cast<std::size_t>(t.r0 / out_[0])]) {
       // One-member mode: the block lies in one member's rows (solo_rows_), whose deltas are in
       // the share's one-member buffer.
       const Index o = out_[0];
       const auto s = static_cast<std::size_t>(share);
-      dz = {(ln ? dz1_[s][0] : d1_[s][0]).data() + t.r0 % o + j0 * o, rb, nc, o};
+      dz = {(ln ? dz1_[s][0] : d1_[s][0]).data() + t.r0 % o, rb, nc, o};
     } else {
-      dz = {(ln ? dz_[0] : d_[0]).data() + t.r0 + j0 * rows, rb, nc, rows};
+      dz = {(ln ? dz_[0] : d_[0]).data() + t.r0, rb, nc, rows};
     }
-    x = {x_.data + j0 * x_.ld, in_[0], nc, x_.ld};
+    x = {x_.data, in_[0], nc, x_.ld};
     dw = {grads_ + slot(0, 0).W + t.r0, rb, in_[0], rows};
     db = grads_ + slot(0, 0).b + t.r0;
   } else {
     if (last) {
-      dz = {dy.data + t.k * out_[i] + t.r0 + j0 * dy.ld, rb, nc, dy.ld};
+      dz = {dy.data + t.k * out_[i] + t.r0, rb, nc, dy.ld};
     } else {
-      const View<T> a = act(ln ? Ws::dz : Ws::d, t.l, t.k, j0, nc, share);
+      const View<T> a = act(ln ? Ws::dz : Ws::d, t.l, t.k, 0, nc, share);
       dz = {a.data + t.r0, rb, nc, a.ld};
     }
-    x = act(Ws::h, t.l - 1, t.k, j0, nc, share);
+    x = act(Ws::h, t.l - 1, t.k, 0, nc, share);
     const Slot& s = slot(t.l, t.k);
     dw = {grads_ + s.W + t.r0, rb, in_[i], s.ldW};
     db = grads_ + s.b + t.r0;
@@ -595,7 +594,7 @@ void Network<T>::ln_param_sums(const RowTask& t, Index n_chunks, GradMode mode) 
 template <class T>
 void Network<T>::param_task(const RowTask& t) noexcept {
   const Index B = dy_.cols;
-  param_cols(t, dy_, 0, 0, B, mode_);
+  param_cols(t, dy_, 0, mode_);
   ln_param_sums(t, (B + chunk_ - 1) / chunk_, mode_);
 }
 
@@ -609,7 +608,7 @@ void Network<T>::solo_param_task(const RowTask& t, View<const T> dy) noexcept {
   const Index k = t.k < 0 ? t.r0 / out_[0] : t.k;
   // A whole member's activations are in its share's one-member buffers, a split member's in the
   // K-member ones (act()).
-  param_cols(t, dy, chunk_share(k, 0), 0, dy.cols, GradMode::overwrite);
+  param_cols(t, dy, chunk_share(k, 0), GradMode::overwrite);
   ln_param_sums(t, (dy.cols + chunk_ - 1) / chunk_, GradMode::overwrite);
 }
 
@@ -655,8 +654,7 @@ void Network<T>::begin_members(View<const T> X, Index keep, int shares) {
   keep_req_ = keep < 0 ? X.cols : std::min(keep, X.cols);
   // The plan: share s takes the (member, kept chunk) pairs [ceil(s N / n), ceil((s + 1) N / n))
   // of the N = K * kept chunks in member-major order (as forward's WorkSplit::members).
-  if (plan_keep_ != fwd_keep_ || plan_chunk_ != chunk_ || shares_ != shares ||
-      static_cast<Index>(parts_.size()) < shares) {
+  if (plan_keep_ != fwd_keep_ || plan_chunk_ != chunk_ || shares_ != shares) {
     plan_keep_ = fwd_keep_;
     plan_chunk_ = chunk_;
     shares_ = shares;

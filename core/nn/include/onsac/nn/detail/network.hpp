@@ -159,10 +159,9 @@ class Network {
   void size_wt(int workers);
   void backward_member_chunk(int worker, Index k, Index j0, Index nc, View<const T> dy) noexcept;
   void input_grad_chunk(int worker, Index j0, Index nc) noexcept;
-  // Row block t's weight and bias gradients from columns [j0, j1) (dense `mode`: overwrite or
-  // accumulate), reading share's one-member workspaces in one-member mode (act()).
-  void param_cols(const RowTask& t, View<const T> dy, int share, Index j0, Index j1,
-                  GradMode mode) noexcept;
+  // Row block t's weight and bias gradients over the dy.cols columns (`mode`), reading share's
+  // one-member workspaces in one-member mode (act()).
+  void param_cols(const RowTask& t, View<const T> dy, int share, GradMode mode) noexcept;
   // Row block t's LayerNorm gain/bias gradients: the per-chunk partial sums of the first n_chunks
   // chunks, in chunk order.
   void ln_param_sums(const RowTask& t, Index n_chunks, GradMode mode) noexcept;
