@@ -6,7 +6,7 @@ target_compile_definitions(onsac_cli_test PRIVATE
   ONSAC_TEST_PLUGIN_ROOT="${CMAKE_BINARY_DIR}/test-plugins")
 
 onsac_add_gtest(onsac_train_cli_test SOURCES train_command_test.cpp
-  LIBRARIES onsac::train LABELS integration)
+  LIBRARIES onsac::train nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(onsac_train_cli_test onsac onsac_physics_mujoco onsac_optim_adam
   onsac_optim_rmsprop onsac_test_plugins)
 target_compile_definitions(onsac_train_cli_test PRIVATE ONSAC_EXE="$<TARGET_FILE:onsac>"

@@ -9,6 +9,7 @@
 #include <onsac/test/scratch_dir.hpp>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <signal.h>
 #include <sys/prctl.h>
@@ -513,6 +514,42 @@ TEST(TrainCommand, EvaluationKeepsTheTrainedObservationLayout) {
                               std::istreambuf_iterator<char>());
     EXPECT_NE(summary.find("\"final_eval_return\":"), std::string::npos) << summary;
   }
+}
+
+// Evaluation scores the task's default reward (spec §5), not the training one: with a survival
+// bonus of 100 per step in training, the training episodes earn about 100 per step and the
+// evaluation episodes (default bonus 1) a few at most.
+TEST(TrainCommand, EvaluationUsesTheTasksDefaultReward) {
+  const auto dir = scratch("eval_reward");
+  const auto cfg = write_config(dir, R"(algorithm = "random"
+[env.task]
+id = "Hopper-v5"
+healthy_reward = 100.0
+[train]
+total_steps = 600
+eval_interval = 300
+eval_episodes = 3
+plot = false
+)");
+  const auto r = run_command(train(cfg, dir / "run", "--force"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir / "run" / "metrics.jsonl");
+  int train_rows = 0, eval_rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto row = nlohmann::json::parse(line);
+    const double steps = row.at("train_length").get<double>();
+    ASSERT_GT(steps, 0.0) << line;
+    EXPECT_GT(row.at("train_return").get<double>(), 90.0 * steps) << line;
+    ++train_rows;
+    if (row.at("eval_return").is_null()) continue;
+    const double eval_steps = row.at("eval_length").get<double>();
+    ASSERT_GT(eval_steps, 0.0) << line;
+    EXPECT_LT(row.at("eval_return").get<double>(), 5.0 * eval_steps) << line;
+    EXPECT_GT(row.at("eval_return").get<double>(), 0.0) << line;
+    ++eval_rows;
+  }
+  EXPECT_GT(train_rows, 10);
+  EXPECT_EQ(eval_rows, 2);
 }
 
 // Output to a closed pipe (`onsac train 2>&1 | tee log` when tee is gone) does not end the run:

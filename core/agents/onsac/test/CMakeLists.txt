@@ -4,7 +4,7 @@ set(ONSAC_AGENT_TEST_PLUGINS onsac_optim_adam onsac_optim_rmsprop onsac_optim_sg
 
 onsac_add_gtest(onsac_agent_onsac_test
   SOURCES update_rules_test.cpp critic_test.cpp actor_test.cpp agent_test.cpp configs_test.cpp
-    piecewise_optimizer_test.cpp
+    piecewise_optimizer_test.cpp reference_size_test.cpp
   LIBRARIES onsac::agent_onsac onsac::physics_mujoco_impl
   LABELS unit)
 target_include_directories(onsac_agent_onsac_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
