@@ -16,7 +16,9 @@ shared/spec/dependencies.md) are removed from PyTorch's environment, so PyTorch 
 onsac's kernels do not read them.
 
   scripts/bench_vs_torch.py [--onsac build/bin/onsac] [--threads 1 2] [--rounds 3]
-Needs python3-torch (Debian), a benchmark-only dependency.
+Needs python3-torch (Debian) with OpenBLAS (libopenblas0-pthread; without it, as after
+`apt-get install --no-install-recommends python3-torch`, PyTorch runs on the reference BLAS, about
+15x slower here, and torch_critic_step.py warns), benchmark-only dependencies.
 """
 import argparse
 import json
@@ -36,6 +38,7 @@ def last_json(text):
 
 def run(cmd, env=None):
     out = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env)
+    sys.stderr.write(out.stderr)
     return last_json(out.stdout)
 
 

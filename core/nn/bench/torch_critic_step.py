@@ -16,12 +16,17 @@ Two variants:
              multi-tensor `foreach` implementation, its fastest on CPU).
 
   /usr/bin/python3 core/nn/bench/torch_critic_step.py --task hopper --threads 1 [--full]
-prints one JSON line with the median and minimum time per step.
+prints one JSON line with the median and minimum time per step, and the BLAS library PyTorch
+loaded. Debian's python3-torch links whatever libblas.so.3 the alternatives system points to: with
+`apt-get install --no-install-recommends python3-torch` that is the reference BLAS, about 15x
+slower here than OpenBLAS (`apt-get install libopenblas0-pthread` switches it); the script warns.
 """
 import argparse
 import json
 import math
+import os
 import statistics
+import sys
 import time
 
 import torch
@@ -69,6 +74,16 @@ def actor(obs, act):
         layers += [torch.nn.Linear(n_in, H), torch.nn.LayerNorm(H, eps=1e-6), torch.nn.Tanh()]
     layers.append(torch.nn.Linear(H, 2 * act))
     return torch.nn.Sequential(*layers)
+
+
+def loaded_blas():
+    """The real path of the BLAS library mapped into this process (None if none is)."""
+    with open("/proc/self/maps") as maps:
+        paths = {line.split()[-1] for line in maps if "blas" in line.rsplit("/", 1)[-1]}
+    for p in sorted(paths):
+        if "libblas.so" in p or "openblas" in p or "blis" in p or "mkl" in p:
+            return os.path.realpath(p)
+    return None
 
 
 def main():
@@ -123,6 +138,10 @@ def main():
 
     for _ in range(20):
         step()
+    blas = loaded_blas()
+    if blas and "openblas" not in blas and "blis" not in blas and "mkl" not in blas:
+        print(f"torch_critic_step.py: PyTorch runs on {blas}, the reference BLAS, not a fast one; "
+              "install libopenblas0-pthread for a fair comparison", file=sys.stderr)
     times = []
     for _ in range(args.steps):
         t0 = time.perf_counter()
@@ -131,7 +150,7 @@ def main():
     print(json.dumps({"impl": "pytorch", "version": torch.__version__, "task": args.task,
                       "threads": args.threads, "median_ms": 1e3 * statistics.median(times),
                       "min_ms": 1e3 * min(times), "steps": args.steps,
-                      "variant": "full" if args.full else "network"}))
+                      "variant": "full" if args.full else "network", "blas": blas}))
 
 
 if __name__ == "__main__":
