@@ -44,7 +44,7 @@ void perturb(std::span<float> p, double scale, std::uint64_t seed) {
   for (float& v : p) v += static_cast<float>(scale * r.normal());
 }
 
-// <grad, v> against the central difference of `loss` along v, for `directions` random unit-free
+// <grad, v> against the central difference of `loss` along v, for two random
 // directions v covering every parameter.
 template <class Loss>
 void expect_directional_derivatives(const RefMlp& net, std::span<const float> grad, Loss loss,
