@@ -37,8 +37,10 @@ def last_json(text):
 
 
 def run(cmd, env=None):
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True, env=env)
+    out = subprocess.run(cmd, capture_output=True, text=True, env=env)
     sys.stderr.write(out.stderr)
+    if out.returncode != 0:
+        raise subprocess.CalledProcessError(out.returncode, cmd, out.stdout, out.stderr)
     return last_json(out.stdout)
 
 

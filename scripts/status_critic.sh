@@ -5,15 +5,28 @@
 # a full replay buffer), each round's phase mean and block median, then per thread count the
 # median phase mean and how many rounds met the target. The FMA peak of the core
 # (`onsac_nn_bench --benchmark_filter=PeakFma`, if built next to ONSAC) is printed before and
-# after: it tells a quiet minute of a virtual machine from a slow one. Defaults: build/bin/onsac, 6.
+# after: a partial indicator of a virtual machine's quiet and slow minutes. Defaults:
+# build/bin/onsac (from the repository root), 6.
 #
 #   scripts/status_critic.sh build/bin/onsac 6
 set -eu
-cd "$(dirname "$0")/.."
-onsac=${1:-build/bin/onsac}
-rounds=${2:-6}
-shift $(($# < 2 ? $# : 2))
+export LC_ALL=C
+positional=()
+while (($#)) && [ "$1" != "--" ]; do
+  positional+=("$1")
+  shift
+done
 [ "${1:-}" = "--" ] && shift
+if ((${#positional[@]} > 2)); then
+  sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'
+  exit 2
+fi
+onsac=${positional[0]:-build/bin/onsac}
+rounds=${positional[1]:-6}
+[[ "$rounds" =~ ^[1-9][0-9]*$ ]] || { echo "status_critic.sh: ROUNDS must be a positive integer, not '$rounds'" >&2; exit 2; }
+# ONSAC is resolved before moving to the repository root (the default is relative to it).
+if ((${#positional[@]} > 0)); then onsac=$(realpath -e "$onsac" 2>/dev/null || echo "$onsac"); fi
+cd "$(dirname "$0")/.."
 [ -x "$onsac" ] || { echo "status_critic.sh: $onsac is not an executable" >&2; exit 2; }
 peak_bench="$(dirname "$onsac")/onsac_nn_bench"
 

@@ -16,7 +16,7 @@ Two variants:
              multi-tensor `foreach` implementation, its fastest on CPU).
 
   /usr/bin/python3 core/nn/bench/torch_critic_step.py --task hopper --threads 1 [--full]
-prints one JSON line with the median and minimum time per step, and the BLAS library PyTorch
+prints one JSON line with the median and minimum time per step, and the BLAS libraries PyTorch
 loaded. Debian's python3-torch links whatever libblas.so.3 the alternatives system points to: with
 `apt-get install --no-install-recommends python3-torch` that is the reference BLAS, about 15x
 slower here than OpenBLAS (`apt-get install libopenblas0-pthread` switches it); the script warns.
@@ -76,14 +76,28 @@ def actor(obs, act):
     return torch.nn.Sequential(*layers)
 
 
+BLAS_NAMES = ("blas", "blis", "mkl", "atlas")
+
+
 def loaded_blas():
-    """The real path of the BLAS library mapped into this process (None if none is)."""
+    """The real paths of the BLAS libraries mapped into this process, sorted. Debian's torch links
+    libblas.so.3, so its products run on whatever that resolves to, even when another module
+    (numpy's LAPACK, say) has loaded OpenBLAS beside it."""
+    paths = set()
     with open("/proc/self/maps") as maps:
-        paths = {line.split()[-1] for line in maps if "blas" in line.rsplit("/", 1)[-1]}
-    for p in sorted(paths):
-        if "libblas.so" in p or "openblas" in p or "blis" in p or "mkl" in p:
-            return os.path.realpath(p)
-    return None
+        for line in maps:
+            fields = line.rstrip("\n").split(maxsplit=5)
+            if len(fields) < 6 or not fields[5].startswith("/"):
+                continue
+            path = fields[5].removesuffix(" (deleted)")
+            if any(n in os.path.basename(path).lower() for n in BLAS_NAMES):
+                paths.add(os.path.realpath(path))
+    return sorted(paths)
+
+
+def is_reference_blas(path):
+    """Debian's netlib reference BLAS: .../x86_64-linux-gnu/blas/libblas.so.3."""
+    return os.path.basename(os.path.dirname(path)) == "blas"
 
 
 def main():
@@ -139,8 +153,8 @@ def main():
     for _ in range(20):
         step()
     blas = loaded_blas()
-    if blas and "openblas" not in blas and "blis" not in blas and "mkl" not in blas:
-        print(f"torch_critic_step.py: PyTorch runs on {blas}, the reference BLAS, not a fast one; "
+    for path in filter(is_reference_blas, blas):
+        print(f"torch_critic_step.py: PyTorch runs on {path}, the reference BLAS, not a fast one; "
               "install libopenblas0-pthread for a fair comparison", file=sys.stderr)
     times = []
     for _ in range(args.steps):

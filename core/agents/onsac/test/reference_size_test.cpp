@@ -1,9 +1,9 @@
 // The critic and actor steps at the reference sizes (spec §2-§4: K = 5 critics and an actor of
 // 2 x 256 tanh with LayerNorm, minibatch 256, 10 samples per state, gamma 0.995, Hopper's 11 + 3
 // dims) on 1 and 2 threads, against the independent double-precision networks of
-// test_support.hpp. At these sizes the agent takes the paths that the small configurations of
-// critic_test.cpp and actor_test.cpp do not reach: the critic-by-critic step, full 32-column
-// chunks, the two threads' shares of (critic, chunk) pairs, the fused 512-column forward. The
+// test_support.hpp. At these sizes the agent takes paths that the small configurations of
+// critic_test.cpp and actor_test.cpp do not reach: full 32-column chunks, the two threads'
+// critic-by-critic shares of (critic, chunk) pairs, the 256-wide kernels' full tiles. The
 // gradients are checked along random directions over every parameter (central differences of
 // the independent loss), and the optimizer updates as exactly one step of their published rules
 // from a fresh state: Adam on the critics, RMSProp (optax) on the actor and the temperature.
@@ -38,24 +38,25 @@ std::string reference_agent(int threads, const std::string& temperature) {
 }
 
 // Freshly initialised networks are nearly linear at their outputs (policy head gain 0.01):
-// perturbed parameters exercise the tanh, the LayerNorm and the log-std clip.
+// perturbed parameters move the policy's mean and log-std away from zero.
 void perturb(std::span<float> p, double scale, std::uint64_t seed) {
   Rng r(seed);
   for (float& v : p) v += static_cast<float>(scale * r.normal());
 }
 
-// <grad, v> against the central difference of `loss` along v, for two random
-// directions v covering every parameter.
+// <grad, v> against the central difference of `loss` along v, for two random directions v
+// covering every parameter and one covering only the last 512 (the output layer and the end of
+// the last hidden layer's parameters, whose share of a full direction is small).
 template <class Loss>
 void expect_directional_derivatives(const RefMlp& net, std::span<const float> grad, Loss loss,
                                     std::uint64_t seed, const std::string& what) {
   const std::size_t P = net.p.size();
   ASSERT_EQ(grad.size(), P);
-  for (int d = 0; d < 2; ++d) {
+  for (int d = 0; d < 3; ++d) {
     Rng r(seed + static_cast<std::uint64_t>(d));
-    std::vector<double> v(P);
+    std::vector<double> v(P, 0.0);
     double gv = 0;
-    for (std::size_t i = 0; i < P; ++i) {
+    for (std::size_t i = d < 2 ? 0 : P - std::min<std::size_t>(P, 512); i < P; ++i) {
       v[i] = r.normal();
       gv += v[i] * grad[i];
     }
@@ -224,7 +225,9 @@ TEST_P(ReferenceSizeTest, ActorAndTemperatureStepsMatchIndependentComputation) {
   // The critics are inputs of the actor loss, not its parameters.
   EXPECT_TRUE(std::equal(critics.begin(), critics.end(), a->critics().params().begin()));
   // alpha = |x|: dL_alpha/dx = sign(x) (H - H_target), H_target = -dim(A), one RMSProp step from
-  // the pre-update samples' entropy, then the clip to [1e-6, 1].
+  // the pre-update samples' entropy, then the clip to [1e-6, 1]. (A first RMSProp step is
+  // -lr g / sqrt(0.1 g^2 + eps): this checks its direction and size; the entropy it used is
+  // checked above, and actor_test.cpp's TemperatureStep tests the step's formula.)
   const double gt = H + static_cast<double>(A);
   const double x1 = std::clamp(x0 - 3e-4 * gt / std::sqrt(0.1 * gt * gt + 1e-8), 1e-6, 1.0);
   EXPECT_NEAR(a->temperature_param(), x1, 1e-7);
