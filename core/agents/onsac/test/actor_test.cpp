@@ -10,52 +10,6 @@
 namespace onsac::agents::test {
 namespace {
 
-struct Independent {
-  std::vector<double> coef;  // per state
-  double loss = 0, entropy = 0;
-};
-
-// The actor loss of spec §2 for the agent's D and noise, from scratch.
-Independent independent_actor_loss(OnsacAgent& a, const RefMlp& pi, const std::vector<RefMlp>& q,
-                                   double alpha) {
-  const OnsacConfig& cfg = a.config();
-  const auto& ab = a.actor_batch();
-  const auto O = static_cast<std::size_t>(a.env().observation_size());
-  const auto A = static_cast<std::size_t>(a.env().action_size());
-  const std::size_t S = ab.size;
-  const int R = cfg.actor_samples;
-  double all = 0, kept = 0;
-  for (std::size_t s = 0; s < S; ++s) {
-    all += ab.weight[s];
-    kept += ab.weight[s] * ab.mask[s];
-  }
-  Independent r;
-  for (std::size_t s = 0; s < S; ++s) {
-    const double num = cfg.terminal_mask == "none" ? ab.weight[s] : ab.weight[s] * ab.mask[s];
-    r.coef.push_back(num / (R * (cfg.terminal_mask == "both" ? kept : all)));
-  }
-  for (std::size_t s = 0; s < S; ++s) {
-    std::vector<double> obs(O);
-    for (std::size_t i = 0; i < O; ++i)
-      obs[i] = ab.obs(static_cast<nn::Index>(i), static_cast<nn::Index>(s));
-    const std::vector<double> head = pi.forward(obs);
-    for (int rep = 0; rep < R; ++rep) {
-      std::vector<double> eps(A);
-      for (std::size_t d = 0; d < A; ++d)
-        eps[d] = ab.eps(static_cast<nn::Index>(d), static_cast<nn::Index>(s) * R + rep);
-      const RefSample smp = ref_sample(head, eps, cfg.log_std_min, cfg.log_std_max);
-      std::vector<double> x = obs;
-      x.insert(x.end(), smp.action.begin(), smp.action.end());
-      double qbar = 0;
-      for (const RefMlp& qk : q) qbar += qk.forward(x)[0];
-      qbar /= static_cast<double>(q.size());
-      r.loss += r.coef[s] * (alpha * smp.log_prob - qbar);
-      r.entropy -= r.coef[s] * smp.log_prob;
-    }
-  }
-  return r;
-}
-
 struct Case {
   std::string name;
   std::string extra;
@@ -91,7 +45,7 @@ TEST_P(ActorStepTest, LossWeightsAndGradientMatchIndependentComputation) {
   const double alpha = a->alpha();
   a->actor_update();
 
-  const Independent ind = independent_actor_loss(*a, pi, q, alpha);
+  const IndependentActorLoss ind = independent_actor_loss(*a, pi, q, alpha);
   for (std::size_t s = 0; s < ab.size; ++s) EXPECT_NEAR(ab.coef[s], ind.coef[s], 1e-12) << s;
   EXPECT_NEAR(ab.loss, ind.loss, 1e-4 * (1e-3 + std::abs(ind.loss)));
   EXPECT_NEAR(ab.entropy, ind.entropy, 1e-4 * (1e-3 + std::abs(ind.entropy)));

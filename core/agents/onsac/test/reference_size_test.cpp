@@ -162,9 +162,9 @@ TEST_P(ReferenceSizeTest, ActorAndTemperatureStepsMatchIndependentComputation) {
   const auto& ab = a->actor_batch();
   const std::size_t S = ab.size;
   ASSERT_GT(S, 40u);
-  const auto O = static_cast<std::size_t>(a->env().observation_size());
   const auto A = static_cast<std::size_t>(a->env().action_size());
-  const int K = 5, R = 10;
+  const int K = 5;
+  ASSERT_EQ(a->config().actor_samples, 10);
   std::vector<RefMlp> q;
   for (int k = 0; k < K; ++k) q.push_back(ref_critic(*a, a->critics(), k));
   const RefMlp pi = ref_actor(*a);
@@ -176,42 +176,18 @@ TEST_P(ReferenceSizeTest, ActorAndTemperatureStepsMatchIndependentComputation) {
 
   a->actor_update();
 
-  double W = 0;
-  for (std::size_t s = 0; s < S; ++s) W += ab.weight[s];
   // L = sum_j w m (alpha log pi - mean_k Q_k) / sum_j w over R samples per state (spec §2, the
   // reference's terminal masking); H = -sum_j w m log pi / sum_j w.
-  auto loss = [&](const RefMlp& p, double* entropy) {
-    double L = 0, H = 0;
-    for (std::size_t s = 0; s < S; ++s) {
-      std::vector<double> o(O);
-      for (std::size_t i = 0; i < O; ++i)
-        o[i] = ab.obs(static_cast<nn::Index>(i), static_cast<nn::Index>(s));
-      const std::vector<double> head = p.forward(o);
-      const double c = ab.weight[s] * ab.mask[s] / (R * W);
-      for (int r = 0; r < R; ++r) {
-        std::vector<double> eps(A);
-        for (std::size_t d = 0; d < A; ++d)
-          eps[d] = ab.eps(static_cast<nn::Index>(d), static_cast<nn::Index>(s) * R + r);
-        const RefSample smp = ref_sample(head, eps, -10.0, 2.0);
-        std::vector<double> x = o;
-        x.insert(x.end(), smp.action.begin(), smp.action.end());
-        double qbar = 0;
-        for (const RefMlp& qk : q) qbar += qk.forward(x)[0];
-        L += c * (alpha * smp.log_prob - qbar / K);
-        H -= c * smp.log_prob;
-      }
-    }
-    if (entropy) *entropy = H;
-    return L;
-  };
-  double H = 0;
-  const double L0 = loss(pi, &H);
-  EXPECT_NEAR(ab.loss, L0, 1e-4 * (1e-3 + std::abs(L0)));
+  const IndependentActorLoss ind = independent_actor_loss(*a, pi, q, alpha);
+  const double H = ind.entropy;
+  for (std::size_t s = 0; s < S; ++s) EXPECT_NEAR(ab.coef[s], ind.coef[s], 1e-12) << s;
+  EXPECT_NEAR(ab.loss, ind.loss, 1e-4 * (1e-3 + std::abs(ind.loss)));
   EXPECT_NEAR(ab.entropy, H, 1e-4 * (1e-3 + std::abs(H)));
 
   std::vector<float> g(a->actor().grads().begin(), a->actor().grads().end());
   expect_directional_derivatives(
-      pi, g, [&](const RefMlp& p) { return loss(p, nullptr); }, 700, "actor");
+      pi, g, [&](const RefMlp& p) { return independent_actor_loss(*a, p, q, alpha).loss; }, 700,
+      "actor");
 
   // One RMSProp step (optax: decay 0.9, eps inside the root) from a zero accumulator.
   const auto after = a->actor().params();
@@ -243,13 +219,9 @@ INSTANTIATE_TEST_SUITE_P(Threads, ReferenceSizeTest, ::testing::Values(1, 2),
 TEST(Collection, StoresEachStepsOwnNextObservationAndMasksOnlyTerminations) {
   constexpr int kLimit = 25;
   train::AlgorithmContext ctx = context(reference_agent(1, ""), "Hopper-v5", 6);
-  ctx.make_env = [] {
-    env::TaskParams p = env::default_task_params("Hopper-v5");
-    std::get<env::HopperParams>(p).max_episode_steps = kLimit;
-    const std::string xml = env::model_path(p, ".").string();
-    return std::make_unique<env::Env>(std::make_shared<mujoco::MujocoPhysics>(xml),
-                                      env::make_task(p), 0);
-  };
+  env::TaskParams params = env::default_task_params("Hopper-v5");
+  std::get<env::HopperParams>(params).max_episode_steps = kLimit;
+  ctx.make_env = [params] { return make_env(params); };
   std::unique_ptr<train::Algorithm> alg = make_onsac(ctx);
   auto* a = dynamic_cast<OnsacAgent*>(alg.get());
   ASSERT_NE(a, nullptr);

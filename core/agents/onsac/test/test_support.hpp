@@ -26,11 +26,14 @@
 
 namespace onsac::agents::test {
 
-inline std::unique_ptr<env::Env> make_env(const std::string& task, std::uint64_t seed = 0) {
-  const env::TaskParams p = env::default_task_params(task);
+inline std::unique_ptr<env::Env> make_env(const env::TaskParams& p, std::uint64_t seed = 0) {
   const std::string xml = env::model_path(p, ".").string();
   return std::make_unique<env::Env>(std::make_shared<mujoco::MujocoPhysics>(xml), env::make_task(p),
                                     seed);
+}
+
+inline std::unique_ptr<env::Env> make_env(const std::string& task, std::uint64_t seed = 0) {
+  return make_env(env::default_task_params(task), seed);
 }
 
 inline const host::PluginRegistry& registry() {
@@ -204,6 +207,53 @@ inline RefSample ref_sample(const std::vector<double>& head, const std::vector<d
         -0.5 * eps[d] * eps[d] - ls - 0.5 * std::log(2 * std::numbers::pi) - std::log1p(-a * a);
   }
   return s;
+}
+
+struct IndependentActorLoss {
+  std::vector<double> coef;  // per state
+  double loss = 0, entropy = 0;
+};
+
+// The actor loss of spec §2 for the agent's D and noise, from scratch (the coefficient of each
+// state, the loss and the entropy estimate).
+inline IndependentActorLoss independent_actor_loss(OnsacAgent& a, const RefMlp& pi,
+                                                   const std::vector<RefMlp>& q, double alpha) {
+  const OnsacConfig& cfg = a.config();
+  const auto& ab = a.actor_batch();
+  const auto O = static_cast<std::size_t>(a.env().observation_size());
+  const auto A = static_cast<std::size_t>(a.env().action_size());
+  const std::size_t S = ab.size;
+  const int R = cfg.actor_samples;
+  double all = 0, kept = 0;
+  for (std::size_t s = 0; s < S; ++s) {
+    all += ab.weight[s];
+    kept += ab.weight[s] * ab.mask[s];
+  }
+  IndependentActorLoss r;
+  for (std::size_t s = 0; s < S; ++s) {
+    const double num = cfg.terminal_mask == "none" ? ab.weight[s] : ab.weight[s] * ab.mask[s];
+    r.coef.push_back(num / (R * (cfg.terminal_mask == "both" ? kept : all)));
+  }
+  for (std::size_t s = 0; s < S; ++s) {
+    std::vector<double> obs(O);
+    for (std::size_t i = 0; i < O; ++i)
+      obs[i] = ab.obs(static_cast<nn::Index>(i), static_cast<nn::Index>(s));
+    const std::vector<double> head = pi.forward(obs);
+    for (int rep = 0; rep < R; ++rep) {
+      std::vector<double> eps(A);
+      for (std::size_t d = 0; d < A; ++d)
+        eps[d] = ab.eps(static_cast<nn::Index>(d), static_cast<nn::Index>(s) * R + rep);
+      const RefSample smp = ref_sample(head, eps, cfg.log_std_min, cfg.log_std_max);
+      std::vector<double> x = obs;
+      x.insert(x.end(), smp.action.begin(), smp.action.end());
+      double qbar = 0;
+      for (const RefMlp& qk : q) qbar += qk.forward(x)[0];
+      qbar /= static_cast<double>(q.size());
+      r.loss += r.coef[s] * (alpha * smp.log_prob - qbar);
+      r.entropy -= r.coef[s] * smp.log_prob;
+    }
+  }
+  return r;
 }
 
 }  // namespace onsac::agents::test
